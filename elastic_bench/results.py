@@ -12,7 +12,9 @@ from elastic_bench.evaluate import curves_frame
 from elastic_bench.plots import plot_cumulative, plot_pair_medians
 from elastic_bench.store import RunStore
 
-SUMMARY_COLUMNS = ["mean_error", "median_error", "auc", "method_seconds"]
+SUMMARY_COLUMNS = ["mean_error", "median_error", "auc"]
+# Secondary scores a dataset may add: symmetry-aware errors, errors on a second ground truth.
+SECONDARY_PREFIXES = ("mean_error_symmetric_aware", "median_error_symmetric_aware", "mean_error@")
 
 
 def write_csv(frame: pd.DataFrame, path: Path) -> None:
@@ -30,9 +32,17 @@ def method_curves(results: pd.DataFrame, store: RunStore, thresholds: np.ndarray
 
 
 def summary_table(results: pd.DataFrame) -> pd.DataFrame:
-    """Per method: pairs, mean of per-pair means, mean of per-pair medians, mean AUC, mean seconds."""
-    table = results.groupby("method", sort=False)[SUMMARY_COLUMNS].mean()
-    table.insert(0, "pairs", results.groupby("method", sort=False).size())
+    """Per method: pairs; the means over pairs of the per-pair mean and median error, AUC and secondary
+    scores present; with several methods, the share of pairs on which the method has the lowest mean
+    error (ties count for each); mean seconds of the method."""
+    secondary = [c for c in results.columns if c.startswith(SECONDARY_PREFIXES)]
+    by_method = results.groupby("method", sort=False)
+    table = by_method[[*SUMMARY_COLUMNS, *secondary]].mean()
+    table.insert(0, "pairs", by_method.size())
+    if results["method"].nunique() > 1:
+        lowest = results.groupby(["dataset", "pair"])["mean_error"].transform("min")
+        table["best_on_pairs"] = (results["mean_error"] == lowest).groupby(results["method"], sort=False).mean()
+    table["method_seconds"] = by_method["method_seconds"].mean()
     return table.reset_index()
 
 
