@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from elastic_bench.geodesics import GeodesicCache, pair_distances
-from elastic_bench.ground_truth import GroundTruth
+from elastic_bench.ground_truth import CorrespondingSets, GroundTruth
 from elastic_bench.mesh import Mesh
 
 
@@ -36,28 +36,43 @@ def point_errors(
     p2p, target: Mesh, ground_truth: GroundTruth, backend, cache: GeodesicCache | None = None
 ) -> np.ndarray:
     """(len(ground_truth),) normalized geodesic errors of the vertex map ``p2p`` at the ground-truth points."""
+    p2p = _checked_map(p2p, target, ground_truth.name, ground_truth.source_points, ground_truth.target_points)
+    d = pair_distances(backend, target, p2p[ground_truth.source_points], ground_truth.target_points, cache=cache)
+    return d / np.sqrt(target.total_area)
+
+
+def set_distances(p2p, target: Mesh, sets: CorrespondingSets, backend, cache: GeodesicCache | None = None) -> np.ndarray:
+    """(len(sets.source_vertices),) normalized geodesic distance from the image of each source-set vertex
+    to the nearest target-set vertex: how well the map puts a crease onto the target's crease,
+    wherever along it (paper Fig. 2)."""
+    p2p = _checked_map(p2p, target, sets.name, sets.source_vertices, sets.target_vertices)
+    rows = (cache.rows(backend, target, sets.target_vertices) if cache is not None
+            else backend.distances(target, sets.target_vertices))
+    return rows.min(axis=0)[p2p[sets.source_vertices]] / np.sqrt(target.total_area)
+
+
+def _checked_map(p2p, target: Mesh, name: str, source_points: np.ndarray, target_points: np.ndarray) -> np.ndarray:
+    """``p2p`` as an array, after checking that it and the evaluated points fit the meshes."""
     p2p = np.asarray(p2p)
     if p2p.ndim != 1 or (p2p.size and not np.issubdtype(p2p.dtype, np.integer)):
         raise EvaluationError(f"the vertex map must be a 1-d integer array, got dtype {p2p.dtype} shape {p2p.shape}")
-    if len(ground_truth) == 0:
-        raise EvaluationError(f"{ground_truth.name}: no ground-truth points to evaluate")
-    if ground_truth.source_points.max() >= p2p.size or ground_truth.source_points.min() < 0:
+    if source_points.size == 0:
+        raise EvaluationError(f"{name}: no ground-truth points to evaluate")
+    if source_points.max() >= p2p.size or source_points.min() < 0:
         raise EvaluationError(
-            f"{ground_truth.name}: source points reach vertex {ground_truth.source_points.max()} "
+            f"{name}: source points reach vertex {source_points.max()} "
             f"but the map has {p2p.size} entries (map of another source shape?)"
         )
     if p2p.size and (p2p.min() < 0 or p2p.max() >= target.n_vertices):
         raise EvaluationError(
             f"the vertex map's values span [{p2p.min()}, {p2p.max()}] but {target.name} has {target.n_vertices} vertices"
         )
-    ground_truth_targets = ground_truth.target_points
-    if ground_truth_targets.min() < 0 or ground_truth_targets.max() >= target.n_vertices:
+    if target_points.min() < 0 or target_points.max() >= target.n_vertices:
         raise EvaluationError(
-            f"{ground_truth.name}: target points span [{ground_truth_targets.min()}, {ground_truth_targets.max()}] "
+            f"{name}: target points span [{target_points.min()}, {target_points.max()}] "
             f"but {target.name} has {target.n_vertices} vertices"
         )
-    d = pair_distances(backend, target, p2p[ground_truth.source_points], ground_truth_targets, cache=cache)
-    return d / np.sqrt(target.total_area)
+    return p2p
 
 
 def symmetric_aware(errors: np.ndarray, symmetric_errors: np.ndarray | None) -> np.ndarray:

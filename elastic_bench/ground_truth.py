@@ -14,6 +14,27 @@ class GroundTruthError(ValueError):
     """Ground truth that does not fit its meshes (length, range, index base)."""
 
 
+def _integer_indices(name: str, values) -> np.ndarray:
+    arr = np.asarray(values)
+    if arr.ndim != 1:
+        raise GroundTruthError(f"{name}: indices must be 1-d, got shape {arr.shape}")
+    if arr.size and not np.issubdtype(arr.dtype, np.integer):
+        raise GroundTruthError(f"{name}: indices must be integers, got dtype {arr.dtype}")
+    return arr.astype(np.int64)
+
+
+def check_vertex_indices(name: str, label: str, points: np.ndarray, mesh: Mesh) -> None:
+    """Raise :class:`GroundTruthError` if ``points`` is empty or leaves ``mesh``'s vertex range."""
+    if points.size == 0:
+        raise GroundTruthError(f"{name}: no {label} points")
+    lo, hi = points.min(), points.max()
+    if lo < 0 or hi >= mesh.n_vertices:
+        raise GroundTruthError(
+            f"{name}: {label} indices span [{lo}, {hi}] but {mesh.name} has {mesh.n_vertices} vertices "
+            "(wrong index base or wrong mesh?)"
+        )
+
+
 @dataclass(frozen=True)
 class GroundTruth:
     """``source_points[k]`` on S1 corresponds to ``target_points[k]`` on S2 (0-based vertex ids).
@@ -26,14 +47,11 @@ class GroundTruth:
     name: str = "ground truth"
 
     def __post_init__(self):
-        s, t = np.asarray(self.source_points), np.asarray(self.target_points)
-        if s.ndim != 1 or t.ndim != 1 or s.shape != t.shape:
+        s, t = _integer_indices(self.name, self.source_points), _integer_indices(self.name, self.target_points)
+        if s.shape != t.shape:
             raise GroundTruthError(f"{self.name}: source and target points must be 1-d of equal length, got {s.shape} and {t.shape}")
-        for arr in (s, t):
-            if arr.size and not np.issubdtype(arr.dtype, np.integer):
-                raise GroundTruthError(f"{self.name}: indices must be integers, got dtype {arr.dtype}")
-        object.__setattr__(self, "source_points", s.astype(np.int64))
-        object.__setattr__(self, "target_points", t.astype(np.int64))
+        object.__setattr__(self, "source_points", s)
+        object.__setattr__(self, "target_points", t)
 
     def __len__(self) -> int:
         return self.source_points.size
@@ -46,15 +64,8 @@ class GroundTruth:
 
     def validate(self, source: Mesh, target: Mesh) -> "GroundTruth":
         """Raise :class:`GroundTruthError` if any index lies outside its mesh."""
-        for label, points, mesh in (("source", self.source_points, source), ("target", self.target_points, target)):
-            if points.size == 0:
-                raise GroundTruthError(f"{self.name}: no {label} points")
-            lo, hi = points.min(), points.max()
-            if lo < 0 or hi >= mesh.n_vertices:
-                raise GroundTruthError(
-                    f"{self.name}: {label} indices span [{lo}, {hi}] but {mesh.name} has {mesh.n_vertices} vertices "
-                    "(wrong index base or wrong mesh?)"
-                )
+        check_vertex_indices(self.name, "source", self.source_points, source)
+        check_vertex_indices(self.name, "target", self.target_points, target)
         return self
 
     def vertex_map(self, source: Mesh) -> np.ndarray:
@@ -63,3 +74,22 @@ class GroundTruth:
         tree = cKDTree(source.vertices[self.source_points])
         _, nearest = tree.query(source.vertices)
         return self.target_points[nearest]
+
+
+@dataclass(frozen=True)
+class CorrespondingSets:
+    """A vertex set on S1 (e.g. a crease) whose images belong on a vertex set of S2 (the target's
+    crease), without a point-to-point pairing; scored by the distance of each image to the target set."""
+
+    source_vertices: np.ndarray
+    target_vertices: np.ndarray
+    name: str = "corresponding sets"
+
+    def __post_init__(self):
+        object.__setattr__(self, "source_vertices", _integer_indices(self.name, self.source_vertices))
+        object.__setattr__(self, "target_vertices", _integer_indices(self.name, self.target_vertices))
+
+    def validate(self, source: Mesh, target: Mesh) -> "CorrespondingSets":
+        check_vertex_indices(self.name, "source", self.source_vertices, source)
+        check_vertex_indices(self.name, "target", self.target_vertices, target)
+        return self

@@ -13,8 +13,9 @@ from elastic_bench.plots import plot_cumulative, plot_pair_medians
 from elastic_bench.store import RunStore
 
 SUMMARY_COLUMNS = ["mean_error", "median_error", "auc"]
-# Secondary scores a dataset may add: symmetry-aware errors, errors on a second ground truth.
-SECONDARY_PREFIXES = ("mean_error_symmetric_aware", "median_error_symmetric_aware", "mean_error@")
+# Secondary scores a dataset may add: symmetry-aware errors, errors on a second ground truth, distances
+# of mapped vertex sets to their target sets.
+SECONDARY_PREFIXES = ("mean_error_symmetric_aware", "median_error_symmetric_aware", "mean_error@", "mean_set_distance@")
 
 
 def write_csv(frame: pd.DataFrame, path: Path) -> None:

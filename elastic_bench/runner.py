@@ -22,7 +22,7 @@ from tqdm import tqdm
 
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.config import ConfigError, blas_threads, build, build_methods, used_bases
-from elastic_bench.evaluate import default_thresholds, point_errors, summarize, symmetric_aware
+from elastic_bench.evaluate import default_thresholds, point_errors, set_distances, summarize, symmetric_aware
 from elastic_bench.geodesics import GeodesicCache
 from elastic_bench.paths import REPO_ROOT
 from elastic_bench.pipeline import run_method
@@ -124,6 +124,10 @@ class Run:
             extra = point_errors(correspondence.p2p, pair.target, truth, self.geodesics, self.geodesic_cache)
             arrays[f"errors@{name}"] = extra
             extra_columns |= {f"mean_error@{name}": float(extra.mean()), f"median_error@{name}": float(np.median(extra))}
+        for name, sets in pair.corresponding_sets.items():  # e.g. creases onto the target's creases
+            distance = set_distances(correspondence.p2p, pair.target, sets, self.geodesics, self.geodesic_cache)
+            arrays[f"set_distance@{name}"] = distance
+            extra_columns[f"mean_set_distance@{name}"] = float(distance.mean())
         row = {
             "dataset": self.dataset.name,
             "pair": pair.name,

@@ -9,11 +9,12 @@ from elastic_bench.evaluate import (
     default_thresholds,
     pairs_frame,
     point_errors,
+    set_distances,
     summarize,
     symmetric_aware,
 )
 from elastic_bench.geodesics import DijkstraGeodesics, ExactGeodesics, HeatGeodesics
-from elastic_bench.ground_truth import GroundTruth
+from elastic_bench.ground_truth import CorrespondingSets, GroundTruth, GroundTruthError
 from elastic_bench.mesh import Mesh, load_mesh
 from tests.meshes import icosphere
 
@@ -50,6 +51,30 @@ def test_known_offset_gives_expected_curve():
     fractions = [np.mean(expected <= t) for t in (0.0, 0.0, one, one, two)]
     np.testing.assert_allclose(cumulative_curve(errors, thresholds), fractions)
     assert 0 < fractions[0] < fractions[2] < fractions[4] == 1.0
+
+
+def test_set_distance_ignores_sliding_along_the_set_and_measures_leaving_it():
+    mesh, idx = flat_grid()
+    nx, ny = idx.shape
+    column = CorrespondingSets(idx[4], idx[4], "column 4")  # the vertices (4, j), j = 0..ny-1
+    i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    slid = idx[i, (j + 3) % ny].ravel()  # every column shifted along itself
+    np.testing.assert_array_equal(set_distances(slid, mesh, column, ExactGeodesics()), 0.0)
+    off = idx[np.minimum(i + 2, nx - 1), j].ravel()  # two columns across: 0.2 away from the set
+    expected = np.full(ny, 0.2 / np.sqrt(mesh.total_area))
+    np.testing.assert_allclose(set_distances(off, mesh, column, ExactGeodesics()), expected, atol=1e-9)
+    with pytest.raises(EvaluationError, match="entries"):
+        set_distances(np.arange(5), mesh, column, ExactGeodesics())
+
+
+def test_corresponding_sets_are_checked_against_their_meshes():
+    sphere = icosphere(1)
+    with pytest.raises(GroundTruthError, match="span"):
+        CorrespondingSets(np.array([0, 1]), np.array([sphere.n_vertices]), "rim").validate(sphere, sphere)
+    with pytest.raises(GroundTruthError, match="no source points"):
+        CorrespondingSets(np.array([], dtype=int), np.array([0]), "rim").validate(sphere, sphere)
+    with pytest.raises(GroundTruthError, match="integers"):
+        CorrespondingSets(np.array([0.5]), np.array([0]), "rim")
 
 
 def test_area_under_curve_of_a_constant_error():

@@ -60,6 +60,16 @@ def test_run_writes_every_output_with_sensible_numbers(default_run):
     assert (out / "cumulative.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_crease_sets_are_scored_and_summarized(tmp_path):
+    out = tmp_path / "out"
+    run_app(*SMALL, "dataset.kind=cut_spheres", "dataset.n_pairs=1", "method=lb", f"hydra.run.dir={out}", cwd=tmp_path)
+    results = pd.read_csv(out / "results.csv")
+    stored = np.load(out / "pairs" / "lb" / "pair00.npz")
+    assert stored["set_distance@creases"].mean() == pytest.approx(results["mean_set_distance@creases"].item())
+    assert 0 <= results["mean_set_distance@creases"].item() < 0.5
+    assert "mean_set_distance@creases" in (out / "summary.md").read_text()
+
+
 def test_rerun_skips_finished_pairs_and_changed_config_recomputes(default_run, tmp_path):
     out = tmp_path / "out"
     shutil.copytree(default_run[0], out)

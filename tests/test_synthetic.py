@@ -7,10 +7,14 @@ from elastic_bench.datasets import DatasetError, SyntheticDataset
 from elastic_bench.datasets.synthetic import fibonacci_sphere, retriangulated_points
 
 
+def dihedral_degrees(mesh) -> np.ndarray:
+    """Per interior edge (in ``mesh.edge_flaps`` order): the angle between its two face normals."""
+    n = mesh.face_normals[mesh.edge_flaps.faces]
+    return np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", n[:, 0], n[:, 1]), -1, 1)))
+
+
 def max_dihedral_degrees(mesh) -> float:
-    flaps = mesh.edge_flaps
-    n = mesh.face_normals[flaps.faces]
-    return float(np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", n[:, 0], n[:, 1]), -1, 1))).max())
+    return float(dihedral_degrees(mesh).max())
 
 
 @pytest.fixture(scope="module")
@@ -74,6 +78,16 @@ def test_cut_spheres_have_a_crease_of_the_expected_angle():
     # the rim of a cut at height h meets the sphere at angle arccos(h): 53 and 84 degrees
     assert 40 < max_dihedral_degrees(pair.source) < 65 and 70 < max_dihedral_degrees(pair.target) < 95
     assert pair.source.n_components == 1
+
+
+def test_cut_spheres_carry_their_creases_as_corresponding_sets(pairs):
+    pair = SyntheticDataset(n_pairs=1, kind="cut_spheres", cut_heights=(0.6, 0.1)).load_pair("pair00")
+    creases = pair.corresponding_sets["creases"]
+    for mesh, vertices in ((pair.source, creases.source_vertices), (pair.target, creases.target_vertices)):
+        sharp = mesh.edge_flaps.edges[dihedral_degrees(mesh) > 20]  # every sharp edge lies on the rim
+        assert sharp.size and np.isin(sharp, vertices).all()
+        assert vertices.size < 0.15 * mesh.n_vertices  # a band along the rim, not a region
+    assert all(not p.corresponding_sets for p in pairs)  # kind="features" has none
 
 
 def test_bad_parameters_are_rejected():

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from elastic_bench.correspondence import PairInputs
-from elastic_bench.ground_truth import GroundTruth, GroundTruthError
+from elastic_bench.ground_truth import CorrespondingSets, GroundTruth, GroundTruthError
 from elastic_bench.mesh import MESH_SUFFIXES, Mesh, load_mesh
 from elastic_bench.paths import DATA_ENV
 
@@ -37,7 +37,8 @@ class LoadedPair:
 
     ``landmarks``: (L, 2) rows (source vertex, target vertex). ``initial_map``: a source -> target
     vertex map shipped with the data. ``extra_ground_truths``: further ground truths of the pair
-    (e.g. sparse feature points beside a dense map), by name.
+    (e.g. sparse feature points beside a dense map), by name. ``corresponding_sets``: vertex sets whose
+    images belong on a target set (e.g. creases), by name.
     """
 
     name: str
@@ -48,6 +49,7 @@ class LoadedPair:
     landmarks: np.ndarray | None = None
     initial_map: np.ndarray | None = None
     extra_ground_truths: Mapping[str, GroundTruth] = field(default_factory=dict)
+    corresponding_sets: Mapping[str, CorrespondingSets] = field(default_factory=dict)
 
     def inputs(self) -> PairInputs:
         """What a method may see (the ground truth is there only for ablation initializers)."""

@@ -12,6 +12,8 @@ triangulated as the convex hull of that set (a spherical Delaunay triangulation)
 - ``kind="cut_spheres"``: unit spheres with a flat cut-out of different size (the cap beyond the plane
   ``x . d = h`` replaced by the disk it bounds; the cap's polar angle maps linearly to the disk's
   radius, which keeps triangles well shaped), the crease along the cut's rim; the paper's Fig. 2 setting.
+  The rims are the pair's ``corresponding_sets["creases"]`` (the vertices of the edges crossing each
+  rim): the shapes are symmetric about the cut's axis, so the crease is scored as a set.
 
 Ground truth is the identity of the sphere parametrization, kept **exact by construction**: the
 target's point set is a random ``shared_fraction`` of the source's sphere points plus a fresh,
@@ -29,7 +31,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, cKDTree
 
 from elastic_bench.datasets.base import Dataset, DatasetError, LoadedPair
-from elastic_bench.ground_truth import GroundTruth
+from elastic_bench.ground_truth import CorrespondingSets, GroundTruth
 from elastic_bench.mesh import Mesh
 
 KINDS = ("features", "cut_spheres")
@@ -91,6 +93,13 @@ def cut_sphere(u: np.ndarray, direction: np.ndarray, height: float) -> np.ndarra
     tangent = np.divide(tangent, norm, out=np.zeros_like(tangent), where=norm > 0)
     disk = height * direction + (np.sin(rim) * theta / rim)[:, None] * tangent
     return np.where((cos > height)[:, None], disk, u)
+
+
+def rim_vertices(u: np.ndarray, faces: np.ndarray, direction: np.ndarray, height: float) -> np.ndarray:
+    """The crease of a cut sphere: the vertices of the edges that cross the rim ``u . direction = height``."""
+    beyond = u @ direction > height
+    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    return np.unique(edges[beyond[edges[:, 0]] != beyond[edges[:, 1]]])
 
 
 def radial_graph(u: np.ndarray, radius: np.ndarray, stretch) -> np.ndarray:
@@ -155,22 +164,29 @@ class SyntheticDataset(Dataset):
         rng = np.random.default_rng([self.seed, i])
         source_points = fibonacci_sphere(self.source_vertices, random_rotation(rng))
         target_points, shared = retriangulated_points(source_points, self.target_vertices, self.shared_fraction, rng)
-        x_source, x_target = self._embed(source_points, target_points, rng)
-        source = Mesh(x_source, sphere_triangulation(source_points), f"{self.name}/{name}/source")
-        target = Mesh(x_target, sphere_triangulation(target_points), f"{self.name}/{name}/target")
-        source, target = source.validate().normalized(), target.validate().normalized()
+        x_source, x_target, cut_axis = self._embed(source_points, target_points, rng)
+        source_faces, target_faces = sphere_triangulation(source_points), sphere_triangulation(target_points)
+        source = Mesh(x_source, source_faces, f"{self.name}/{name}/source").validate().normalized()
+        target = Mesh(x_target, target_faces, f"{self.name}/{name}/target").validate().normalized()
         gt = GroundTruth(shared, np.arange(shared.size), "sphere parametrization (exact at shared points)")
         gt.validate(source, target)
         picks = farthest_points(source.vertices, shared, self.n_landmarks)
         landmarks = np.stack([shared[picks], picks], 1)
-        return LoadedPair(name, source, target, gt, landmarks=landmarks)
+        sets = {}
+        if cut_axis is not None:
+            h_source, h_target = self.cut_heights
+            sets["creases"] = CorrespondingSets(
+                rim_vertices(source_points, source_faces, cut_axis, h_source),
+                rim_vertices(target_points, target_faces, cut_axis, h_target), "rims of the cuts (creases)",
+            ).validate(source, target)
+        return LoadedPair(name, source, target, gt, landmarks=landmarks, corresponding_sets=sets)
 
     def _embed(self, source_u, target_u, rng):
-        """Vertex positions of the source and the target of one pair."""
+        """Vertex positions of the source and the target of one pair, and the cut's axis (cut spheres)."""
         if self.kind == "cut_spheres":
-            direction = random_rotation(rng)[:, 0]
+            axis = random_rotation(rng)[:, 0]
             h_source, h_target = self.cut_heights
-            return cut_sphere(source_u, direction, h_source), cut_sphere(target_u, direction, h_target)
+            return cut_sphere(source_u, axis, h_source), cut_sphere(target_u, axis, h_target), axis
         n_tips = 3
         centers = fibonacci_sphere(n_tips, random_rotation(rng))
         heights = rng.uniform(0.3, 0.8, n_tips)
@@ -183,4 +199,4 @@ class SyntheticDataset(Dataset):
         stretch = rng.uniform(0.8, 1.25, 3)
         # the target is squashed along one axis and elongated along another: never near-isometric
         target_stretch = stretch * rng.permutation([0.7, 1.0, 1.4])
-        return radial_graph(source_u, source, stretch), radial_graph(target_u, target, target_stretch)
+        return radial_graph(source_u, source, stretch), radial_graph(target_u, target, target_stretch), None
