@@ -47,6 +47,16 @@ def summary_table(results: pd.DataFrame) -> pd.DataFrame:
     return table.reset_index()
 
 
+def summary_markdown(results: pd.DataFrame, n_failures: int) -> str:
+    """``summary.md``: dataset, pairs, failures, the error definition and :func:`summary_table`."""
+    return (
+        f"# {results['dataset'].iloc[0]}: {results['pair'].nunique()} pairs, {n_failures} failures\n\n"
+        f"Errors: geodesic distance on the target / sqrt(area), {results['geodesics'].iloc[0]} geodesics.\n\n"
+        + summary_table(results).to_markdown(index=False, floatfmt=".4f")
+        + "\n"
+    )
+
+
 def write_figures(curves: pd.DataFrame, out_dir: Path, title: str) -> None:
     plot_cumulative(curves[curves.curve == "cumulative"], out_dir / "cumulative.png", title=title)
     plot_pair_medians(curves[curves.curve == "pair_median"], out_dir / "median.png", title=title)
@@ -66,12 +76,6 @@ def write_run_outputs(out_dir: Path, rows: list[dict], thresholds: np.ndarray, s
     write_csv(curves, out_dir / "curves.csv")
     dataset = results["dataset"].iloc[0]
     write_figures(curves, out_dir, title=f"{dataset} ({results['geodesics'].iloc[0]} geodesics)")
-    table = summary_table(results)
-    text = (
-        f"# {dataset}: {results['pair'].nunique()} pairs, {len(failures)} failures\n\n"
-        f"Errors: geodesic distance on the target / sqrt(area), {results['geodesics'].iloc[0]} geodesics.\n\n"
-        + table.to_markdown(index=False, floatfmt=".4f")
-        + "\n"
-    )
+    text = summary_markdown(results, len(failures))
     write_atomically(out_dir / "summary.md", lambda fh: fh.write(text.encode()))
     return text
