@@ -10,6 +10,7 @@ defaults:
   - refiner: zoomout
   - method: [elastic_vs_lb, lb_then_elastic]   # LB and elastic ZoomOut, and LB-then-elastic
   - eval: default
+  - geodesics: heat   # mounted at eval.geodesics; the judge: heat (intrinsic Delaunay), exact, dijkstra, ...
   - experiments: null    # last: an experiment file overrides everything above
 
 name: default            # names the output folder: outputs/<name>/<overrides>

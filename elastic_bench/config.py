@@ -12,6 +12,7 @@ from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf
 
+from elastic_bench.geodesic_check import GeodesicCheckError, SelfCheck
 from elastic_bench.paths import data_root
 from elastic_bench.pipeline import Method, MethodError, Stage
 
@@ -30,10 +31,18 @@ class ThresholdSchema:
 
 
 @dataclass
+class SelfCheckSchema:
+    sources: int = 3
+    bound: float = 0.03
+    strict: bool = False
+
+
+@dataclass
 class EvalSchema:
     geodesics: Any = MISSING
     thresholds: ThresholdSchema = field(default_factory=ThresholdSchema)
     symmetric: bool = True
+    self_check: SelfCheckSchema = field(default_factory=SelfCheckSchema)
 
 
 @dataclass
@@ -100,6 +109,14 @@ def build_methods(cfg: DictConfig) -> list[Method]:
         except MethodError as exc:
             raise ConfigError(str(exc)) from exc
     return methods
+
+
+def build_self_check(cfg: DictConfig) -> SelfCheck:
+    """The run's check of its geodesic backend against exact distances (``eval.self_check``)."""
+    try:
+        return SelfCheck(**OmegaConf.to_container(cfg.eval.self_check, resolve=True))
+    except GeodesicCheckError as exc:
+        raise ConfigError(f"eval.self_check: {exc}") from exc
 
 
 def used_bases(methods: list[Method]) -> list[str]:

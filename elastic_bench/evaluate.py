@@ -46,8 +46,7 @@ def set_distances(p2p, target: Mesh, sets: CorrespondingSets, backend, cache: Ge
     to the nearest target-set vertex: how well the map puts a crease onto the target's crease,
     wherever along it (paper Fig. 2)."""
     p2p = _checked_map(p2p, target, sets.name, sets.source_vertices, sets.target_vertices)
-    rows = (cache.rows(backend, target, sets.target_vertices) if cache is not None
-            else backend.distances(target, sets.target_vertices))
+    rows = (cache if cache is not None else GeodesicCache()).rows(backend, target, sets.target_vertices)
     return rows.min(axis=0)[p2p[sets.source_vertices]] / np.sqrt(target.total_area)
 
 

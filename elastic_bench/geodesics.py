@@ -4,15 +4,16 @@ Backends (small frozen classes configured by constructor arguments; each has ``n
 ``distances(mesh, sources) -> (len(sources), n)``):
 
 - :class:`ExactGeodesics`: exact polyhedral distances (MMP as implemented by Kirsanov, via pygeodesic).
-- :class:`HeatGeodesics`: the heat method (Crane et al. 2013), batched: one factorization of each
-  system per mesh and multi-right-hand-side solves for a block of sources at a time.
+- :class:`HeatGeodesics`: the heat method (Crane et al. 2013) on the intrinsic Delaunay triangulation,
+  batched: one factorization of each system per mesh and multi-right-hand-side solves for a block of
+  sources at a time. The default judge; :mod:`elastic_bench.geodesic_check` measures it against exact.
 - :class:`FastMarchingGeodesics`: fast marching on the triangle mesh (potpourri3d / geometry-central).
 - :class:`DijkstraGeodesics`: shortest paths along mesh edges (what the paper's authors used; it
   overestimates, the more so the less regular the mesh).
 
-:func:`pair_distances` asks a backend for the distance between given vertex pairs only: it groups
-pairs by a small set of source vertices (a minimum vertex cover of the pair graph), computes rows
-in blocks of bounded size and never holds an n x n matrix. :class:`GeodesicCache` keeps rows per
+:func:`pair_distances` asks a backend for the distance between given vertex pairs only: rows at the
+second vertex of each pair (the ground-truth side, so that a map's score never depends on the other
+maps in the run), in blocks of bounded size, never an n x n matrix. :class:`GeodesicCache` keeps rows per
 shape (in memory, optionally on disk) so that repeated evaluations on a shape are look-ups.
 
 Vertices in another connected component than the source are at distance ``inf`` for every backend.
@@ -29,12 +30,12 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
-from scipy.sparse.csgraph import breadth_first_order, connected_components, dijkstra, maximum_bipartite_matching
+from scipy.sparse.csgraph import connected_components, dijkstra
 from threadpoolctl import threadpool_limits
 
 from elastic_bench.bases.cache import mesh_digest, write_atomically
-from elastic_bench.bases.laplace import cotan_laplacian
 from elastic_bench.mesh import Mesh
+from elastic_bench.operators import SurfaceOperators, intrinsic_operators, mesh_operators
 
 DEFAULT_BLOCK_BYTES = 64 * 2**20
 
@@ -140,153 +141,119 @@ class DijkstraGeodesics:
         return np.atleast_2d(dijkstra(mesh.adjacency, directed=False, indices=sources))
 
 
+TRIANGULATIONS = {"intrinsic_delaunay": intrinsic_operators, "mesh": mesh_operators}
+
+
 @dataclass(frozen=True)
 class HeatGeodesics:
-    """Heat method (Crane, Weischedel, Wardetzky 2013) with cotan operators and lumped Voronoi mass.
+    """Heat method (Crane, Weischedel, Wardetzky 2013), on the intrinsic Delaunay triangulation by default.
 
-    Per mesh: factorize ``M + t W`` (t = ``t_coef`` * mean edge length^2) and ``W + eps M``.
-    Per block of sources (all at once, multi-RHS): heat ``u = (M + t W)^-1 delta``; unit field
-    ``X = -grad u / |grad u|`` per face; Poisson ``W phi = G^T A X``; distance ``phi - phi(source)``.
-    ``t_coef`` = 0.5 measured best against exact distances on FAUST and caricature meshes
-    (smaller t is noisier far from the source, larger t smooths and overestimates); boundaries
-    get Neumann conditions. ``block_bytes`` bounds the working memory of one block.
+    Per mesh: the operators of ``triangulation`` (:mod:`elastic_bench.operators`) and factorizations of
+    ``M + t W`` (t = ``t_coef`` * mean edge length^2) and ``W + eps M``. Per block of sources (multi-RHS):
+    heat ``u = (M + t W)^-1 delta``; unit field ``X = -grad u / |grad u|`` per face; Poisson
+    ``W phi = G^T A X``; distance ``phi - phi(source)``. Boundaries get Neumann conditions.
+
+    ``triangulation="intrinsic_delaunay"`` (default) keeps every cotan weight non-negative, so the heat
+    step has a maximum principle on any mesh (Sharp, Soliman, Crane 2019); ``"mesh"`` uses the mesh's
+    own triangles, as the heat method was first stated: on meshes with thin obtuse triangles it returns
+    distances a third of the truth and negative values (TOSCA and cat/lion meshes; kept to show it).
+    ``t_coef`` = 1 (t = h^2, the paper's recommendation) keeps the deviation from exact geodesics within
+    3% on every sampled mesh of every shared dataset (tests/test_judge.py); 0.5 is closer on uniform
+    meshes (FAUST 1.0% against 1.9%) but 4.6% off on the non-uniform lion (smaller t is noisier where
+    the mesh is coarse, larger t smooths and overestimates). ``block_bytes`` bounds the working memory
+    of one block.
     """
 
-    t_coef: float = 0.5
+    t_coef: float = 1.0
+    triangulation: str = "intrinsic_delaunay"
     block_bytes: int = DEFAULT_BLOCK_BYTES
 
-    _operators: _PerMesh = field(init=False, repr=False, compare=False, default_factory=lambda: _PerMesh(_HeatOperators))
+    _solvers: _PerMesh = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self):
         if not self.t_coef > 0:
             raise GeodesicError(f"t_coef must be positive, got {self.t_coef}")
+        if self.triangulation not in TRIANGULATIONS:
+            raise GeodesicError(f"unknown triangulation {self.triangulation!r}; use one of {sorted(TRIANGULATIONS)}")
+        operators = TRIANGULATIONS[self.triangulation]
+        object.__setattr__(self, "_solvers", _PerMesh(lambda mesh: _HeatSolver(operators(mesh), self.t_coef)))
 
     @property
     def name(self) -> str:
-        return f"heat(t_coef={self.t_coef:g})"
+        prefix = "heat" if self.triangulation == "mesh" else "heat_idt"
+        return f"{prefix}(t_coef={self.t_coef:g})"
 
     def distances(self, mesh: Mesh, sources) -> np.ndarray:
         sources = _check_vertices(mesh, sources)
-        ops = self._operators(mesh)
-        heat = ops.heat_solver(self.t_coef)
+        solver = self._solvers(mesh)
         # Working set per source: heat, gradient and field (3 f each), divergence and potential.
-        per_source = 8 * (2 * mesh.n_vertices + 6 * mesh.n_faces + mesh.n_vertices)
+        per_source = 8 * (3 * mesh.n_vertices + 6 * mesh.n_faces)
         block = max(1, self.block_bytes // per_source)
         rows = np.empty((sources.size, mesh.n_vertices))
         # SuperLU's multi-RHS solves call BLAS on small supernodes: threaded BLAS makes them ~15x slower.
         with threadpool_limits(1, user_api="blas"):
             for start in range(0, sources.size, block):
                 chunk = sources[start : start + block]
-                rows[start : start + chunk.size] = ops.distances(heat, chunk)
+                rows[start : start + chunk.size] = solver.distances(chunk)
         return _mask_other_components(mesh, sources, rows)
 
 
-class _HeatOperators:
-    """Gradient, integrated divergence and the two factorizations of the heat method on one mesh."""
+class _HeatSolver:
+    """The two factorizations of the heat method over one triangulation's operators."""
 
-    def __init__(self, mesh: Mesh):
-        f, n, nf = mesh.faces, mesh.n_vertices, mesh.n_faces
-        corners = mesh.vertices[f]
-        area = mesh.face_areas
-        # grad of the hat function of corner c: N x (opposite edge) / (2 area), shape (f, 3 corners, 3 dims)
-        hat_grads = np.stack(
-            [np.cross(mesh.face_normals, corners[:, (c + 2) % 3] - corners[:, (c + 1) % 3]) for c in range(3)], 1
-        ) / (2.0 * area[:, None, None])
-        rows = np.broadcast_to((3 * np.arange(nf))[:, None, None] + np.arange(3)[None, None, :], (nf, 3, 3))
-        cols = np.broadcast_to(f[:, :, None], (nf, 3, 3))
-        self.gradient = sp.csr_matrix((hat_grads.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * nf, n))
-        self.divergence = (self.gradient.T @ sp.diags(np.repeat(area, 3))).tocsr()  # G^T A: (n, 3f)
-        self.stiffness = cotan_laplacian(mesh)
-        self.mass = sp.diags(mesh.mass("voronoi"))
-        edges = mesh.edges
-        self.mean_edge = float(np.linalg.norm(mesh.vertices[edges[:, 0]] - mesh.vertices[edges[:, 1]], axis=1).mean())
+    def __init__(self, ops: SurfaceOperators, t_coef: float):
+        self.ops = ops
+        mass = sp.diags(ops.mass)
+        t = t_coef * ops.mean_edge**2
+        self.heat = spl.splu((mass + t * ops.stiffness).tocsc(), permc_spec="COLAMD")
         # W is singular (constants); a tiny mass shift makes it invertible and leaves phi - phi(source) intact.
-        self.poisson = spl.splu((self.stiffness + 1e-8 * self.mass).tocsc(), permc_spec="COLAMD")
-        self._heat: dict[float, spl.SuperLU] = {}
-        self.n_faces = nf
+        self.poisson = spl.splu((ops.stiffness + 1e-8 * mass).tocsc(), permc_spec="COLAMD")
 
-    def heat_solver(self, t_coef: float) -> spl.SuperLU:
-        if t_coef not in self._heat:
-            t = t_coef * self.mean_edge**2
-            self._heat[t_coef] = spl.splu((self.mass + t * self.stiffness).tocsc(), permc_spec="COLAMD")
-        return self._heat[t_coef]
-
-    def distances(self, heat: spl.SuperLU, sources: np.ndarray) -> np.ndarray:
-        k = sources.size
-        delta = np.zeros((self.stiffness.shape[0], k), order="F")
+    def distances(self, sources: np.ndarray) -> np.ndarray:
+        ops, k = self.ops, sources.size
+        delta = np.zeros((ops.stiffness.shape[0], k), order="F")
         delta[sources, np.arange(k)] = 1.0
-        u = np.ascontiguousarray(heat.solve(delta))
-        grad = (self.gradient @ u).reshape(self.n_faces, 3, k)
+        u = np.ascontiguousarray(self.heat.solve(delta))
+        grad = (ops.gradient @ u).reshape(ops.n_faces, ops.dim, k)
         norm = np.sqrt(np.einsum("fds,fds->fs", grad, grad))
         grad /= -np.where(norm > 0, norm, 1.0)[:, None, :]
-        phi = self.poisson.solve(np.asfortranarray(self.divergence @ grad.reshape(3 * self.n_faces, k)))
+        phi = self.poisson.solve(np.asfortranarray(ops.divergence @ grad.reshape(ops.dim * ops.n_faces, k)))
         return (phi - phi[sources, np.arange(k)]).T
 
 
 # ---------------------------------------------------------------------------------------- pairs
-def cover_sources(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Vertices such that every pair (a[k], b[k]) has an endpoint among them: a minimum vertex cover
-    of the bipartite graph {a side} x {b side} (Koenig's theorem from a maximum matching).
-
-    A map that collapses many points onto few target vertices then needs only those few rows."""
-    ua, ia = np.unique(a, return_inverse=True)
-    ub, ib = np.unique(b, return_inverse=True)
-    n_a, n_b = ua.size, ub.size
-    if n_a == 0:
-        return ua
-    graph = sp.csr_matrix((np.ones(ia.size), (ia, ib)), shape=(n_a, n_b))
-    graph.data[:] = 1.0
-    match = maximum_bipartite_matching(graph, perm_type="column")  # a-node -> matched b-node or -1
-    # Alternating search from unmatched a-nodes: a -> b along any edge, b -> a along the matching.
-    matched = np.flatnonzero(match >= 0)
-    root = n_a + n_b
-    unmatched = np.flatnonzero(match < 0)
-    src = np.concatenate([ia, n_a + match[matched], np.full(unmatched.size, root)])
-    dst = np.concatenate([n_a + ib, matched, unmatched])
-    walk = sp.csr_matrix((np.ones(src.size), (src, dst)), shape=(root + 1, root + 1))
-    reached = np.zeros(root + 1, dtype=bool)
-    reached[breadth_first_order(walk, root, directed=True, return_predecessors=False)] = True
-    return np.union1d(ua[~reached[:n_a]], ub[reached[n_a:root]])
-
-
 def pair_distances(
     backend, mesh: Mesh, a, b, cache: "GeodesicCache | None" = None, block_bytes: int = DEFAULT_BLOCK_BYTES
 ) -> np.ndarray:
-    """(len(a),) geodesic distances between ``a[k]`` and ``b[k]`` on ``mesh``.
+    """(len(a),) geodesic distances between ``a[k]`` and ``b[k]`` on ``mesh``, measured from ``b[k]``.
 
-    Without a cache, rows are computed at a minimum vertex cover of the pairs (:func:`cover_sources`),
-    ``block_bytes`` worth of rows at a time. With a cache, rows are taken at the ``b`` side (in the
-    evaluation the ground-truth side, the same for every map on a shape), so that later calls are
-    look-ups. Pairs with ``a[k] == b[k]`` are 0 without any computation.
+    Rows are always taken at the ``b`` side (in the evaluation the ground-truth side, the same for every
+    map on a shape) and pass through a :class:`GeodesicCache` (a private one when none is given), so a
+    map's distances never depend on the other maps evaluated with it, nor on the cache's state: the
+    heat method is not symmetric, d(a, b) != d(b, a). ``block_bytes`` worth of rows at a time; pairs
+    with ``a[k] == b[k]`` are 0 without any computation.
     """
     a = _check_vertices(mesh, a, "a")
     b = _check_vertices(mesh, b, "b")
     if a.shape != b.shape:
         raise GeodesicError(f"{mesh.name}: pair arrays differ in length ({a.size} and {b.size})")
+    cache = cache if cache is not None else GeodesicCache()
     out = np.zeros(a.size)
     todo = np.flatnonzero(a != b)
     if todo.size == 0:
         return out
     a, b = a[todo], b[todo]
-    if cache is None:
-        sources = cover_sources(a, b)
-        from_a = np.isin(a, sources)
-    else:
-        sources = np.unique(b)
-        from_a = np.zeros(a.size, dtype=bool)
-    row_vertex = np.where(from_a, a, b)
-    col_vertex = np.where(from_a, b, a)
-    row_index = np.searchsorted(sources, row_vertex)
+    sources = np.unique(b)
+    row_index = np.searchsorted(sources, b)
     order = np.argsort(row_index, kind="stable")
-    bounds_per_block = max(1, block_bytes // (8 * mesh.n_vertices))
-    for start in range(0, sources.size, bounds_per_block):
-        block = sources[start : start + bounds_per_block]
-        rows = cache.rows(backend, mesh, block) if cache is not None else backend.distances(mesh, block)
+    rows_per_block = max(1, block_bytes // (8 * mesh.n_vertices))
+    for start in range(0, sources.size, rows_per_block):
+        block = sources[start : start + rows_per_block]
+        rows = cache.rows(backend, mesh, block)
         lo, hi = np.searchsorted(row_index[order], [start, start + block.size])
         sel = order[lo:hi]
-        out[todo[sel]] = rows[row_index[sel] - start, col_vertex[sel]]
-    if cache is not None:
-        cache.flush()
+        out[todo[sel]] = rows[row_index[sel] - start, a[sel]]
+    cache.flush()
     return out
 
 

@@ -21,7 +21,7 @@ from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from elastic_bench.bases.cache import BasisCache
-from elastic_bench.config import ConfigError, blas_threads, build, build_methods, used_bases
+from elastic_bench.config import ConfigError, blas_threads, build, build_methods, build_self_check, used_bases
 from elastic_bench.evaluate import default_thresholds, point_errors, set_distances, summarize, symmetric_aware
 from elastic_bench.geodesics import GeodesicCache
 from elastic_bench.paths import REPO_ROOT
@@ -73,8 +73,9 @@ class Run:
         self.builders = {name: build(cfg, f"bases.{name}") for name in used_bases(self.methods)}
         self.geodesics = build(cfg, "eval.geodesics")
         self.thresholds = default_thresholds(**cfg.eval.thresholds)
-        # Several methods are evaluated on the same target: keep its distance rows in memory.
-        self.geodesic_cache = GeodesicCache(max_bytes=1 << 30) if len(self.methods) > 1 else None
+        self.self_check = build_self_check(cfg)
+        # Distance rows of the current target, shared by every method and ground truth evaluated on it.
+        self.geodesic_cache = GeodesicCache(max_bytes=1 << 30)
         self.cache = BasisCache(cfg.cache.dir, enabled=cfg.cache.enabled)
         launcher = launcher or {}
         self.threads = blas_threads(cfg.threads, launcher.get("n_jobs") or 1, launcher.get("cpus_per_task"))
@@ -95,6 +96,8 @@ class Run:
 
     def run_pair(self, pair_name: str, methods, failures: list[dict]) -> None:
         pair = self.dataset.load_pair(pair_name)
+        checks_root = self.cache.root / "geodesic_checks" if self.cache.enabled else None
+        deviation = self.self_check(self.geodesics, pair.target, checks_root)  # how far to trust the judge here
         start = time.perf_counter()
         bases = {
             name: (self.cache.get(builder, pair.source), self.cache.get(builder, pair.target))
@@ -104,11 +107,11 @@ class Run:
         basis_seconds = time.perf_counter() - start
         for method in methods:
             try:
-                self.run_method_on_pair(method, pair, bases, basis_seconds)
+                self.run_method_on_pair(method, pair, bases, basis_seconds, deviation)
             except Exception as exc:  # one failing method must not lose the others
                 failures.append(_failure(pair_name, method.label, exc))
 
-    def run_method_on_pair(self, method, pair, bases, basis_seconds: float) -> None:
+    def run_method_on_pair(self, method, pair, bases, basis_seconds: float, geodesic_deviation: float) -> None:
         correspondence, stage_seconds = run_method(method, pair.inputs(), bases)
         start = time.perf_counter()
         errors = point_errors(correspondence.p2p, pair.target, pair.ground_truth, self.geodesics, self.geodesic_cache)
@@ -134,6 +137,7 @@ class Run:
             "method": method.label,
             **stage_summary(method),
             **summarize(errors, self.thresholds, self.geodesics),
+            "geodesic_deviation": geodesic_deviation,
             **extra_columns,
             "basis_seconds": basis_seconds,
             "method_seconds": float(sum(stage_seconds)),

@@ -1,6 +1,5 @@
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 from elastic_bench.geodesics import (
     DijkstraGeodesics,
@@ -9,7 +8,6 @@ from elastic_bench.geodesics import (
     GeodesicCache,
     GeodesicError,
     HeatGeodesics,
-    cover_sources,
     pair_distances,
 )
 from elastic_bench.mesh import Mesh, load_mesh
@@ -57,7 +55,7 @@ def test_backends_against_exact_on_real_mesh(faust_mesh):
         deviations[backend.name] = (np.abs(d - exact).mean(), np.mean((d - exact)[near] / exact[near]))
     for name, (mean_abs, rel_bias) in deviations.items():
         print(f"{name:16s} mean |d - exact| = {mean_abs:.4f}, relative bias below 0.25 = {rel_bias:+.4f}")
-    assert deviations["heat(t_coef=0.5)"][0] < 0.02
+    assert deviations[HeatGeodesics().name][0] < 0.02
     assert deviations["fast_marching"][0] < 0.02
     # Edge paths are surface paths: Dijkstra never underestimates and overestimates by a few percent.
     dijkstra = DijkstraGeodesics().distances(faust_mesh, sources)
@@ -97,25 +95,22 @@ def test_pair_distances_match_full_rows(rng):
     assert np.all(pair_distances(backend, sphere, a[:20], b[:20]) == 0)
 
 
-def test_collapsed_map_needs_few_rows(rng):
+def test_pair_distances_are_measured_from_the_second_vertex(rng):
+    """d(a, b) is the row at b whatever else is asked for or cached: the heat method is not symmetric,
+    so a map's score must not depend on which rows the other maps of a run needed."""
     sphere = icosphere(3)
-    counting = CountingBackend(DijkstraGeodesics())
-    b = rng.permutation(sphere.n_vertices)[:500]
-    a = rng.choice([3, 40, 77], size=500)  # a map collapsing everything onto three vertices
-    pair_distances(counting, sphere, a, b)
-    assert counting.calls == 3
-
-
-def test_cover_sources_is_a_minimum_cover(rng):
-    a = rng.integers(0, 60, 200)
-    b = rng.integers(0, 60, 200) + 100
-    cover = cover_sources(a, b)
-    assert np.all(np.isin(a, cover) | np.isin(b, cover))
-    ua, ia = np.unique(a, return_inverse=True)
-    ub, ib = np.unique(b, return_inverse=True)
-    graph = sp.csr_matrix((np.ones(a.size), (ia, ib)), shape=(ua.size, ub.size))
-    matching = sp.csgraph.maximum_bipartite_matching(graph, perm_type="column")
-    assert cover.size == np.count_nonzero(matching >= 0)  # Koenig: |min cover| = |max matching|
+    backend = HeatGeodesics()
+    a = rng.integers(0, sphere.n_vertices, 200)
+    b = rng.integers(0, sphere.n_vertices, 200)
+    rows_at_b = backend.distances(sphere, b).astype(np.float32).astype(np.float64)
+    expected = np.where(a == b, 0.0, rows_at_b[np.arange(a.size), a])
+    alone = pair_distances(backend, sphere, a, b)
+    warm = GeodesicCache()
+    pair_distances(backend, sphere, b, a, cache=warm)  # another map first: rows at a, in other blocks
+    among_others = pair_distances(backend, sphere, a, b, cache=warm)
+    np.testing.assert_array_equal(alone, expected)
+    np.testing.assert_array_equal(among_others, alone)
+    assert not np.allclose(pair_distances(backend, sphere, b, a), alone, rtol=1e-9, atol=0)  # not symmetric
 
 
 def test_cache_on_disk_is_reused(tmp_path):

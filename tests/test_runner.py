@@ -48,6 +48,7 @@ def test_run_writes_every_output_with_sensible_numbers(default_run):
         assert np.isfinite(results[column]).all()
     assert (results["mean_error"] >= 0).all() and (results["mean_error"] < 0.5).all()
     assert results["auc"].between(0, 1).all() and (results["geodesics"].str.startswith("heat")).all()
+    assert results["geodesic_deviation"].between(0, 0.03).all()  # the judge's self-check on each target
     # LB ZoomOut on these mildly non-isometric pairs should beat a random map by far.
     assert results.loc[results.method == "lb", "mean_error"].max() < 0.15
     curves = pd.read_csv(out / "curves.csv")
@@ -58,6 +59,18 @@ def test_run_writes_every_output_with_sensible_numbers(default_run):
     assert stored["p2p"].dtype.kind == "i" and stored["errors"].size == results["n_points"].iloc[0]
     assert "synthetic" in proc.stdout and "| lb" in proc.stdout  # the printed summary
     assert (out / "cumulative.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_map_scores_the_same_alone_and_among_other_methods(default_run, tmp_path):
+    """Scores never depend on the company: LB alone equals LB beside elastic and LB-then-elastic, bit for bit."""
+    out, _ = default_run
+    alone = tmp_path / "alone"
+    run_app(*SMALL, "method=lb", f"hydra.run.dir={alone}", cwd=tmp_path)
+    for pair in ("pair00", "pair01"):
+        with np.load(next((alone / "pairs" / "lb").glob(f"{pair}*.npz"))) as a, \
+                np.load(next((out / "pairs" / "lb").glob(f"{pair}*.npz"))) as b:
+            np.testing.assert_array_equal(a["p2p"], b["p2p"])
+            np.testing.assert_array_equal(a["errors"], b["errors"])
 
 
 def test_crease_sets_are_scored_and_summarized(tmp_path):

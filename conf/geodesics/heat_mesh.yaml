@@ -1,0 +1,6 @@
+# @package eval.geodesics
+# The cotan heat method on the mesh's own triangles, as first stated: accurate on well-shaped meshes,
+# badly wrong (negative, a third of the truth) on meshes with thin obtuse triangles. For comparison only.
+_target_: elastic_bench.geodesics.HeatGeodesics
+t_coef: 0.5
+triangulation: mesh
