@@ -51,10 +51,19 @@ def summary_markdown(results: pd.DataFrame, n_failures: int) -> str:
     """``summary.md``: dataset, pairs, failures, the error definition and :func:`summary_table`."""
     return (
         f"# {results['dataset'].iloc[0]}: {results['pair'].nunique()} pairs, {n_failures} failures\n\n"
-        f"Errors: geodesic distance on the target / sqrt(area), {results['geodesics'].iloc[0]} geodesics.\n\n"
+        f"Errors: geodesic distance on the target / sqrt(area), {results['geodesics'].iloc[0]} geodesics"
+        f"{judge_deviation_note(results)}.\n\n"
         + summary_table(results).to_markdown(index=False, floatfmt=".4f")
         + "\n"
     )
+
+
+def judge_deviation_note(results: pd.DataFrame) -> str:
+    """How far the judge was from exact geodesics on the worst target (its self-check), if measured."""
+    if "geodesic_deviation" not in results or results["geodesic_deviation"].isna().all():
+        return ""
+    worst = results.loc[results["geodesic_deviation"].idxmax()]
+    return f" (self-check against exact geodesics: at most {worst['geodesic_deviation']:.1%} off, on the target of {worst['pair']})"
 
 
 def write_figures(curves: pd.DataFrame, out_dir: Path, title: str) -> None:

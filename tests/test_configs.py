@@ -11,7 +11,7 @@ from elastic_bench.paths import REPO_ROOT
 from tests.test_datasets import folder_root, shrec_root  # noqa: F401  (fixtures)
 
 CONF = REPO_ROOT / "conf"
-GROUPS = ["dataset", "basis", "init", "refiner", "method", "eval"]
+GROUPS = ["dataset", "basis", "init", "refiner", "method", "eval", "geodesics"]
 NEEDS_ROOT = {"shrec07": "shrec_root", "folder": "folder_root"}
 
 
@@ -47,8 +47,9 @@ def test_every_config_composes_and_instantiates(group, option, request):
         methods = build_methods(cfg)
         assert methods and all(m.stages[0].is_init for m in methods)
         assert set(used_bases(methods)) <= set(cfg.bases)
-    elif group == "eval":
-        assert hasattr(build(cfg, "eval.geodesics"), "distances")
+    elif group in ("eval", "geodesics"):
+        backend = build(cfg, "eval.geodesics")
+        assert hasattr(backend, "distances") and backend.name
     else:
         assert callable(build(cfg, group))
 

@@ -1,6 +1,8 @@
 """Benchmark of the evaluation: ``python -m elastic_bench.bench evaluate [options]``.
 
-Evaluates one FAUST 5k pair at its 5000 ground-truth points with every geodesic backend (no cache,
+First, the judge on one mesh of every shared dataset and on a synthetic sliver mesh: per backend,
+the relative L1 deviation from exact geodesics at three fixed sources, the smallest distance, and
+the time per distance row (``--rows`` sources, set-up included). Then it evaluates one FAUST 5k pair at its 5000 ground-truth points with every geodesic backend (no cache,
 per-mesh set-up included), printing wall time, peak memory and the deviation from exact geodesics;
 then the cost growth from FAUST (5k vertices) to the caricature headB (14k vertices).
 
@@ -15,6 +17,7 @@ the child's absolute peak (including the interpreter and libraries).
 from __future__ import annotations
 
 import argparse
+import warnings
 import multiprocessing as mp
 import time
 
@@ -22,12 +25,15 @@ import numpy as np
 
 from elastic_bench.datasets import BCICPDataset, CaricatureDataset
 from elastic_bench.evaluate import area_under_curve, default_thresholds, point_errors
+from elastic_bench.geodesic_check import check_sources, deviation, sliver_sphere
 from elastic_bench.geodesics import DijkstraGeodesics, ExactGeodesics, FastMarchingGeodesics, HeatGeodesics
+from elastic_bench.mesh import load_mesh
 from elastic_bench.ground_truth import GroundTruth
 from elastic_bench.paths import data_root
 
 BACKENDS = {
     "heat": HeatGeodesics,
+    "heat_mesh": lambda: HeatGeodesics(t_coef=0.5, triangulation="mesh"),
     "dijkstra": DijkstraGeodesics,
     "fast_marching": FastMarchingGeodesics,
     "exact": ExactGeodesics,
@@ -82,14 +88,55 @@ def subset(gt: GroundTruth, n: int, seed: int = 1) -> GroundTruth:
     return GroundTruth(gt.source_points[keep], gt.target_points[keep], f"{gt.name} ({keep.size} points)")
 
 
+# One mesh of every shared dataset (the worst-shaped where a set has bad ones), relative to the data root.
+JUDGE_MESHES = (
+    "faust_5k/vtx_5k/tr_reg_000.off", "tosca_iso_5k/vtx_5k/centaur1.off", "caricature/homerA.obj",
+    "cat_lion/cat-00.off", "scape/Meshes/mesh052.off", "faust_registrations/tr_reg_004.off",
+    "shrec07_plane_bird/Meshes/61.off", "shrec20_lores/models/cow.obj",
+)
+
+
+def judge_table(backends: list[str], rows: int) -> None:
+    """Deviation from exact and time per row of each backend, on each dataset's mesh and the sliver sphere."""
+    print(f"{'mesh':36s} {'obtuse>150':>10s} " + " ".join(f"{BACKENDS[b]().name:>22s}" for b in backends))
+    meshes = [(relative, lambda r=relative: load_mesh(data_root() / r)) for relative in JUDGE_MESHES]
+    for label, load in [*meshes, ("synthetic sliver sphere", sliver_sphere)]:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # SCAPE's pinched vertex
+            mesh = load()
+        sources = check_sources(mesh, 3)
+        exact = ExactGeodesics().distances(mesh, sources)
+        many = np.random.default_rng(0).choice(mesh.n_vertices, min(rows, mesh.n_vertices), replace=False)
+        cells = []
+        for name in backends:
+            backend = BACKENDS[name]()
+            try:
+                found = deviation(backend, mesh, sources, exact)
+            except RuntimeError as exc:  # fast marching on non-manifold vertices
+                cells.append(f"{'fails: ' + str(exc)[:14]:>22s}")
+                continue
+            t = time.perf_counter()
+            BACKENDS[name]().distances(mesh, many)  # a fresh backend: set-up included
+            ms = 1e3 * (time.perf_counter() - t) / many.size
+            cells.append(f"{found.relative_l1:6.1%} {found.min_distance:+7.3f} {ms:5.1f}ms")
+        obtuse = (mesh.cotangents < -np.sqrt(3)).any(axis=1).mean()
+        print(f"{label:36s} {obtuse:10.2%} " + " ".join(cells), flush=True)
+    print("cells: relative L1 deviation from exact at 3 fixed sources, smallest distance, time per row\n")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench evaluate", description=__doc__.split("\n\n")[0])
     parser.add_argument("--pair", default="tr_reg_000__tr_reg_001", help="FAUST 5k pair")
     parser.add_argument("--exact-points", type=int, default=300, help="points for the deviation from exact")
-    parser.add_argument("--backends", nargs="+", default=["heat", "dijkstra", "fast_marching"], choices=list(BACKENDS))
+    parser.add_argument("--backends", nargs="+", default=["heat", "heat_mesh", "dijkstra", "fast_marching"],
+                        choices=list(BACKENDS))
     parser.add_argument("--no-growth", action="store_true", help="skip the 5k -> 15k growth measurement")
+    parser.add_argument("--rows", type=int, default=200, help="rows timed per backend in the judge table")
+    parser.add_argument("--judge-backends", nargs="+", default=["heat", "heat_mesh", "fast_marching", "dijkstra"],
+                        choices=[b for b in BACKENDS if b != "exact"])
     args = parser.parse_args(argv)
     thresholds = default_thresholds()
+    judge_table(args.judge_backends, args.rows)
 
     faust = BCICPDataset(data_root() / "faust_5k").load_pair(args.pair)
     p2p = degraded_map(faust)
@@ -120,14 +167,12 @@ def main(argv=None) -> int:
         head_map = degraded_map(head)
         print(f"\ncost growth, FAUST ({faust.target.n_vertices} v) -> headB ({head.target.n_vertices} v):")
         print(f"{'backend':18s} {'points':>7s} {'sources':>8s} {'seconds':>8s} {'own MB':>7s} {'x FAUST':>8s}")
-        from elastic_bench.geodesics import cover_sources
-
         for name in ("heat", "dijkstra"):
             base = measure(name, faust.target, gt, p2p)[1]
             for points in (5000, len(head.ground_truth)):
                 g = subset(head.ground_truth, points)
                 a, b = head_map[g.source_points], g.target_points
-                sources = cover_sources(a[a != b], b[a != b]).size
+                sources = np.unique(b[a != b]).size  # rows are taken at the ground-truth side
                 _, seconds, own, _ = measure(name, head.target, g, head_map)
                 print(f"{BACKENDS[name]().name:18s} {len(g):7d} {sources:8d} {seconds:8.2f} {own:7.0f} {seconds / base:8.1f}")
     return 0
