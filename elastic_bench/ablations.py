@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from elastic_bench.bases.cache import BasisCache, write_atomically
-from elastic_bench.config import build
+from elastic_bench.config import build, build_self_check
 from elastic_bench.correspondence import Correspondence
 from elastic_bench.evaluate import point_errors
 from elastic_bench.geodesics import GeodesicCache
@@ -71,6 +71,7 @@ def run_error_vs_k(cfg: DictConfig, out_dir: Path) -> pd.DataFrame:
     dataset.validate(names)
     builders = {name: build(cfg, f"bases.{name}") for name in settings.bases}
     geodesics = build(cfg, "eval.geodesics")
+    self_check = build_self_check(cfg)
     cache = BasisCache(cfg.cache.dir, enabled=cfg.cache.enabled)
     resolved = OmegaConf.to_container(cfg, resolve=True)
     digest = config_digest(resolved["dataset"], {n: resolved["bases"][n] for n in builders}, ks, resolved["eval"])
@@ -81,11 +82,12 @@ def run_error_vs_k(cfg: DictConfig, out_dir: Path) -> pd.DataFrame:
             pair = dataset.load_pair(name)
             bases = {b: (cache.get(builder, pair.source), cache.get(builder, pair.target)) for b, builder in builders.items()}
             geodesic_rows = GeodesicCache()  # every map of the pair is evaluated on the same target
+            deviation = self_check(geodesics, pair.target, cache.subfolder("geodesic_checks"))
 
             def mean_error(p2p):
                 return float(point_errors(p2p, pair.target, pair.ground_truth, geodesics, geodesic_rows).mean())
 
-            write_csv(pair_error_vs_k(pair, bases, ks, mean_error), path)
+            write_csv(pair_error_vs_k(pair, bases, ks, mean_error).assign(geodesic_deviation=deviation), path)
         frames.append(pd.read_csv(path))
     per_pair = pd.concat(frames, ignore_index=True).assign(geodesics=getattr(geodesics, "name", type(geodesics).__name__))
     write_csv(per_pair, out_dir / "error_vs_k.csv")

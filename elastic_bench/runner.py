@@ -96,8 +96,7 @@ class Run:
 
     def run_pair(self, pair_name: str, methods, failures: list[dict]) -> None:
         pair = self.dataset.load_pair(pair_name)
-        checks_root = self.cache.root / "geodesic_checks" if self.cache.enabled else None
-        deviation = self.self_check(self.geodesics, pair.target, checks_root)  # how far to trust the judge here
+        deviation = self.self_check(self.geodesics, pair.target, self.cache.subfolder("geodesic_checks"))
         start = time.perf_counter()
         bases = {
             name: (self.cache.get(builder, pair.source), self.cache.get(builder, pair.target))

@@ -62,6 +62,10 @@ class BasisCache:
         spec = json.dumps({"params": builder.params(), "version": __version__}, sort_keys=True, default=str)
         return hashlib.sha256(f"{mesh_digest(mesh)}|{spec}".encode()).hexdigest()[:32]
 
+    def subfolder(self, name: str) -> Path | None:
+        """Where other per-mesh results (e.g. the judge's self-check) are kept; None when caching is off."""
+        return self.root / name if self.enabled else None
+
     def path(self, builder, mesh: Mesh) -> Path:
         return self.root / f"{self.key(builder, mesh)}.npz"
 
