@@ -41,6 +41,44 @@ def point_errors(
     return d / np.sqrt(target.total_area)
 
 
+def point_map_errors(
+    faces, barycentric, target: Mesh, ground_truth: GroundTruth, backend, cache: GeodesicCache | None = None
+) -> np.ndarray:
+    """(len(ground_truth),) normalized errors of a precise map (:mod:`elastic_bench.precise`): source
+    vertex j goes to the point ``barycentric[j]`` of triangle ``faces[j]`` of the target.
+
+    The distance from a point p inside a triangle to the true vertex g is approximated from the rows at
+    g (the ground-truth side, as for vertex maps) by the smaller of two upper bounds: the linear
+    interpolation of the corners' distances (distance is convex across a flat triangle away from g),
+    and the shortest path through one corner c, d(g, c) + |p - c| (exact when g is a corner). Both
+    are exact at the corners."""
+    faces, barycentric = _checked_point_map(faces, barycentric, target)
+    rows = ground_truth.source_points
+    corners = target.faces[faces[rows]]  # (points, 3)
+    _checked_map(target.faces[faces][:, 0], target, ground_truth.name, rows, ground_truth.target_points)
+    at_corners = np.stack(
+        [pair_distances(backend, target, corners[:, c], ground_truth.target_points, cache=cache) for c in range(3)], 1
+    )
+    w = barycentric[rows]
+    point = np.einsum("pc,pcd->pd", w, target.vertices[corners])
+    through_corner = at_corners + np.linalg.norm(point[:, None, :] - target.vertices[corners], axis=2)
+    d = np.minimum((w * at_corners).sum(axis=1), through_corner.min(axis=1))
+    return d / np.sqrt(target.total_area)
+
+
+def _checked_point_map(faces, barycentric, target: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    faces, barycentric = np.asarray(faces), np.asarray(barycentric, dtype=float)
+    if faces.ndim != 1 or (faces.size and not np.issubdtype(faces.dtype, np.integer)):
+        raise EvaluationError(f"point map faces must be a 1-d integer array, got dtype {faces.dtype} shape {faces.shape}")
+    if barycentric.shape != (faces.size, 3):
+        raise EvaluationError(f"barycentric coordinates must have shape ({faces.size}, 3), got {barycentric.shape}")
+    if faces.size and (faces.min() < 0 or faces.max() >= target.n_faces):
+        raise EvaluationError(f"point map faces span [{faces.min()}, {faces.max()}] but {target.name} has {target.n_faces} faces")
+    if not (np.all(barycentric >= -1e-9) and np.allclose(barycentric.sum(axis=1), 1.0, atol=1e-6)):
+        raise EvaluationError("barycentric coordinates must be non-negative and sum to 1")
+    return faces, barycentric
+
+
 def set_distances(p2p, target: Mesh, sets: CorrespondingSets, backend, cache: GeodesicCache | None = None) -> np.ndarray:
     """(len(sets.source_vertices),) normalized geodesic distance from the image of each source-set vertex
     to the nearest target-set vertex: how well the map puts a crease onto the target's crease,

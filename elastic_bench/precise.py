@@ -1,0 +1,92 @@
+"""Precise vertex-to-point maps (Ezuz and Ben-Chen 2017, "Deblurring and denoising of maps between
+shapes"), for a functional map in any of our bases.
+
+The vertex map of a functional map is a nearest-neighbour search between two point sets in R^D
+(paper Eq. 13 regularized, Eq. 16 adjoint; DESIGN.md sec. 4). The precise map searches the same
+queries against the target's *triangles* embedded in R^D: each source vertex goes to the closest
+point of the closest embedded triangle, given as a face index and barycentric coordinates.
+
+Search: the nearest embedded vertex at distance ``d0`` bounds the answer; a point inside triangle t
+is within ``l_t`` (its longest embedded edge) of one of t's corners, so only triangles with a corner
+closer than ``d0 + l_t`` can hold a closer point. Those candidates are projected exactly (a 2-d
+quadratic program per triangle: interior, else the nearest of its three edges).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from elastic_bench.bases.basis import Basis
+from elastic_bench.knn import nearest_neighbors
+from elastic_bench.mesh import Mesh
+from elastic_bench.refiners import make_converter
+
+_BLOCK_BYTES = 32 << 20
+
+
+def vertex_to_point(fmap: np.ndarray, basis1: Basis, basis2: Basis, mesh2: Mesh, regularized: bool = True):
+    """(faces (n1,), barycentric (n1, 3)) of the precise map S1 -> S2 of ``fmap``.
+
+    ``fmap`` is C12 (k x k) in the bases' own coordinates, as the refiners return it; the embeddings
+    are those of the vertex map (Eq. 13 when ``regularized``, else Eq. 16), computed on the
+    orthonormalized bases (the same point sets up to an isometry of R^D)."""
+    k = fmap.shape[0]
+    converter = make_converter(basis1, basis2, k, regularized)
+    queries, points = converter.embeddings(converter.from_basis(fmap))
+    return project_to_triangles(queries, points, mesh2.faces)
+
+
+def project_to_triangles(queries: np.ndarray, points: np.ndarray, faces: np.ndarray):
+    """For each query row, the closest point on the triangles ``points[faces]``: (face (q,), barycentric (q, 3))."""
+    queries, points = np.asarray(queries, dtype=np.float64), np.asarray(points, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    nearest = nearest_neighbors(queries, points)
+    bound = np.sqrt(((queries - points[nearest]) ** 2).sum(axis=1))
+    corners = points[faces]
+    longest = np.sqrt(np.max([((corners[:, a] - corners[:, b]) ** 2).sum(axis=1) for a, b in ((0, 1), (1, 2), (2, 0))], axis=0))
+    point_norms = (points * points).sum(1)
+    best_face = np.empty(len(queries), dtype=np.int64)
+    best_bary = np.empty((len(queries), 3))
+    rows = max(1, _BLOCK_BYTES // (8 * 3 * len(faces)))  # the (rows, faces, 3) corner distances
+    for start in range(0, len(queries), rows):
+        block = slice(start, start + rows)
+        q = queries[block]
+        to_vertices = np.sqrt(np.maximum((q * q).sum(1)[:, None] - 2.0 * q @ points.T + point_norms[None, :], 0.0))
+        to_faces = to_vertices[:, faces].min(axis=2)  # closest corner of each face
+        # 1e-9 * scale absorbs the rounding of the expanded distances above
+        query, face = np.nonzero(to_faces <= bound[block, None] + longest[None, :] + 1e-9 * (1 + bound[block, None]))
+        dist2, bary = _project(queries[block][query], corners[face])
+        order = np.lexsort((face, dist2, query))  # per query: smallest distance, then smallest face id
+        first = order[np.r_[True, query[order][1:] != query[order][:-1]]]
+        best_face[start + query[first]] = face[first]
+        best_bary[start + query[first]] = bary[first]
+    return best_face, best_bary
+
+
+def _project(q: np.ndarray, tri: np.ndarray):
+    """Squared distance and barycentric coordinates of the closest point to ``q[i]`` on triangle ``tri[i]``."""
+    a, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    r = q - a
+    g11, g12, g22 = (e1 * e1).sum(1), (e1 * e2).sum(1), (e2 * e2).sum(1)
+    b1, b2 = (r * e1).sum(1), (r * e2).sum(1)
+    det = g11 * g22 - g12 * g12
+    safe = np.where(det > 0, det, 1.0)
+    s, t = (g22 * b1 - g12 * b2) / safe, (g11 * b2 - g12 * b1) / safe
+    inside = (det > 0) & (s >= 0) & (t >= 0) & (s + t <= 1)
+    bary = np.stack([1 - s - t, s, t], 1)
+    best = np.where(inside, ((r - s[:, None] * e1 - t[:, None] * e2) ** 2).sum(1), np.inf)
+    for i, j in ((0, 1), (1, 2), (2, 0)):  # the three edges: closest point of a segment
+        p, d = tri[:, i], tri[:, j] - tri[:, i]
+        u = np.clip(((q - p) * d).sum(1) / np.maximum((d * d).sum(1), np.finfo(float).tiny), 0.0, 1.0)
+        dist = ((q - p - u[:, None] * d) ** 2).sum(1)
+        better = dist < best
+        best = np.where(better, dist, best)
+        edge = np.zeros_like(bary)
+        edge[:, i], edge[:, j] = 1 - u, u
+        bary = np.where(better[:, None], edge, bary)
+    return best, bary
+
+
+def point_positions(mesh: Mesh, faces: np.ndarray, barycentric: np.ndarray) -> np.ndarray:
+    """(n, 3) positions of surface points given as faces of ``mesh`` and barycentric coordinates."""
+    return np.einsum("nc,ncd->nd", barycentric, mesh.vertices[mesh.faces[faces]])
