@@ -30,7 +30,7 @@ DATASET_SAMPLE = {
     "cat_lion": ["cat-00.off", "lion-00.off"],
     "scape": ["Meshes/mesh000.off", "Meshes/mesh052.off"],
     "faust_registrations": ["tr_reg_000.off", "tr_reg_004.off"],
-    "shrec07_plane_bird": ["Meshes/61.off", "Meshes/245.off"],
+    "shrec07_plane_bird": ["Meshes/61.off", "Meshes/245.off", "Meshes/257.off", "Meshes/260.off"],
     "shrec20_lores": ["models/cow.obj", "models/giraffe_a.obj"],
 }
 
