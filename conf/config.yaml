@@ -3,13 +3,13 @@
 defaults:
   - run_schema
   - _self_
-  - dataset: synthetic
   - basis@bases.lb: lb
   - basis@bases.elastic: elastic
   - init: landmarks
   - refiner: zoomout
   - method: [elastic_vs_lb, lb_then_elastic]   # LB and elastic ZoomOut, and LB-then-elastic
   - eval: default
+  - dataset: synthetic   # after init: a dataset config may choose the initializer that suits it
   - experiments: null    # last: an experiment file overrides everything above
 
 name: default            # names the output folder: outputs/<name>/<overrides>

@@ -3,12 +3,16 @@ from it before any work is spent."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import types
+import typing
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
 from hydra.errors import InstantiationException
+from hydra._internal.utils import _locate
 from hydra.utils import instantiate
 from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf
 
@@ -64,16 +68,85 @@ ConfigStore.instance().store(name="run_schema", node=RunSchema)
 
 
 def build(cfg: DictConfig, key: str):
-    """Instantiate the node at ``key`` with an error that names the key and the problem."""
+    """Instantiate the node at ``key`` with an error that names the key and the problem; parameter types
+    are checked first (:func:`check_types`), ranges by the component's own constructor."""
     node = OmegaConf.select(cfg, key)
     if node is None:
         raise ConfigError(f"config key {key!r} is missing")
+    check_types(cfg, key)
     try:
         return instantiate(node, _convert_="all")
     except InstantiationException as exc:
-        raise ConfigError(f"config key {key!r}: {exc}") from exc
+        cause = exc.__cause__
+        detail = f"{type(cause).__name__}: {cause}" if cause is not None else " ".join(str(exc).split())
+        raise ConfigError(f"config key {key!r} ({OmegaConf.select(cfg, key + '._target_')}): {detail}") from exc
     except Exception as exc:
         raise ConfigError(f"config key {key!r} ({OmegaConf.select(cfg, key + '._target_')}): {exc}") from exc
+
+
+def check_types(cfg: DictConfig, key: str) -> None:
+    """Raise :class:`ConfigError` when a value under ``key`` does not fit the annotated type of its
+    ``_target_``'s parameter (``refiner.k_max=abc`` or ``=50.5`` for an int), naming the key. Parameters
+    annotated with other types (sequences, unions of them) are left to the constructor."""
+    node = OmegaConf.select(cfg, key)
+    if not isinstance(node, DictConfig) or "_target_" not in node:
+        return
+    try:
+        target = _locate(str(node._target_))
+        hints = typing.get_type_hints(target.__init__ if isinstance(target, type) else target)
+    except Exception:  # an unknown target or unresolvable hints: instantiate reports it
+        return
+    for name, hint in hints.items():
+        if name == "return" or name not in node:
+            continue
+        try:
+            value = node[name]
+        except Exception:  # an interpolation that does not resolve: instantiate reports it
+            continue
+        if not _fits(value, hint):
+            raise ConfigError(f"config key '{key}.{name}' must be {_describe(hint)}, got {value!r}")
+
+
+_SIMPLE = {bool: "a boolean (true/false)", int: "an integer", float: "a number", str: "a string", type(None): "null"}
+
+
+def _simple_types(hint) -> list | None:
+    """The simple types a hint allows (``int | None`` -> [int, NoneType]); None when not only simple ones."""
+    options = typing.get_args(hint) if typing.get_origin(hint) in (typing.Union, types.UnionType) else (hint,)
+    return list(options) if all(o in _SIMPLE for o in options) else None
+
+
+def _fits(value, hint) -> bool:
+    options = _simple_types(hint)
+    if options is None:
+        return True
+    is_bool = isinstance(value, bool)
+    return any(
+        (o is bool and is_bool) or (o is int and isinstance(value, int) and not is_bool)
+        or (o is float and isinstance(value, (int, float)) and not is_bool)
+        or (o is str and isinstance(value, str)) or (o is type(None) and value is None)
+        for o in options
+    )
+
+
+def _describe(hint) -> str:
+    return " or ".join(_SIMPLE[o] for o in _simple_types(hint))
+
+
+def unknown_keys(cfg: DictConfig, schema=RunSchema, prefix: str = "") -> list[str]:
+    """Keys of ``cfg`` that the run schema does not know (added with ``+key=value``), at the top level and
+    inside the schema's fixed-key sections (``eval``, ``cache``); free-form sections are left to
+    :func:`build`, which names a key their component does not take."""
+    fields = {f.name: f for f in dataclasses.fields(schema)}
+    unknown = []
+    for name in cfg:
+        if name not in fields:
+            unknown.append(prefix + str(name))
+            continue
+        sub = typing.get_type_hints(schema)[name]
+        if dataclasses.is_dataclass(sub) and isinstance(cfg[name], DictConfig):
+            unknown += unknown_keys(cfg[name], sub, f"{prefix}{name}.")
+    return unknown
 
 
 def build_methods(cfg: DictConfig) -> list[Method]:

@@ -27,9 +27,12 @@ class InitializerError(ValueError):
     """Inputs an initializer cannot use (missing or malformed landmarks, map file, ground truth)."""
 
 
-def _check_k(k: int, basis1: Basis, basis2: Basis, who: str) -> None:
+def _positive_k(k: int, who: str) -> None:
     if k < 1:
         raise InitializerError(f"{who}: k must be positive, got {k}")
+
+
+def _check_k(k: int, basis1: Basis, basis2: Basis, who: str) -> None:
     for label, basis in (("source", basis1), ("target", basis2)):
         if k > basis.k:
             raise BasisError(f"{who}: k={k} exceeds the {basis.k} functions of the {label} {basis.kind} basis")
@@ -76,6 +79,15 @@ class LandmarkInit:
 
     k: int = 5
     regularized: bool = True
+    needs = ("landmarks",)  # pair annotations checked before any work (see elastic_bench.runner)
+
+    def __post_init__(self):
+        _positive_k(self.k, "LandmarkInit")
+
+    @property
+    def basis_k(self) -> int:
+        """Functions of its bases the stage uses (checked against the bases before any work)."""
+        return self.k
 
     def __call__(self, pair: PairInputs, basis1: Basis, basis2: Basis) -> Correspondence:
         t0 = time.perf_counter()
@@ -90,6 +102,14 @@ class IdentityInit:
 
     k: int = 5
     regularized: bool = True
+    needs = ()
+
+    def __post_init__(self):
+        _positive_k(self.k, "IdentityInit")
+
+    @property
+    def basis_k(self) -> int:
+        return self.k
 
     def __call__(self, pair: PairInputs, basis1: Basis, basis2: Basis) -> Correspondence:
         t0 = time.perf_counter()
@@ -106,6 +126,14 @@ class FileMapInit:
     path: str | None = None
     index_base: int = 0
 
+    def __post_init__(self):
+        if self.path is not None and not Path(self.path).is_file():
+            raise FileNotFoundError(f"FileMapInit: map file not found: {self.path}")
+
+    @property
+    def needs(self) -> tuple[str, ...]:
+        return ("initial_map",) if self.path is None else ()
+
     def __call__(self, pair: PairInputs, basis1: Basis | None = None, basis2: Basis | None = None) -> Correspondence:
         t0 = time.perf_counter()
         if self.path is None:
@@ -114,8 +142,6 @@ class FileMapInit:
             raw, name = np.asarray(pair.initial_map), f"initial map of pair {pair.name!r}"
         else:
             path = Path(self.path)
-            if not path.is_file():
-                raise FileNotFoundError(f"FileMapInit: map file not found: {path}")
             try:
                 raw = np.loadtxt(path, ndmin=1)
             except ValueError as exc:
@@ -134,6 +160,14 @@ class GroundTruthProjection:
 
     k: int = 10
     regularized: bool = True
+    needs = ()
+
+    def __post_init__(self):
+        _positive_k(self.k, "GroundTruthProjection")
+
+    @property
+    def basis_k(self) -> int:
+        return self.k
 
     def __call__(self, pair: PairInputs, basis1: Basis, basis2: Basis) -> Correspondence:
         _check_k(self.k, basis1, basis2, "GroundTruthProjection")
@@ -150,11 +184,14 @@ class NoisyGroundTruth:
 
     sigma: float = 0.02
     seed: int = 0
+    needs = ()
+
+    def __post_init__(self):
+        if not self.sigma >= 0:
+            raise InitializerError(f"NoisyGroundTruth: sigma must be non-negative, got {self.sigma}")
 
     def __call__(self, pair: PairInputs, basis1: Basis | None = None, basis2: Basis | None = None) -> Correspondence:
         t0 = time.perf_counter()
-        if not self.sigma >= 0:
-            raise InitializerError(f"NoisyGroundTruth: sigma must be non-negative, got {self.sigma}")
         gt = _ground_truth_map(pair, "NoisyGroundTruth")
         vertices = pair.target.vertices / np.sqrt(pair.target.total_area)
         m = len(vertices)
@@ -191,6 +228,13 @@ class DescriptorInit:
     w_orient: float = 0.0
     orient_reversing: bool = False
 
+    def __post_init__(self):
+        _positive_k(self.k, "DescriptorInit")
+
+    @property
+    def needs(self) -> tuple[str, ...]:
+        return ("landmarks",) if self.landmarks else ()
+
     def _lb(self, basis: Basis, mesh) -> tuple[Basis, bool]:
         need = max(self.k, self.k_descriptors)
         own = basis.kind == "lb" and basis.n_channels == 1 and basis.k >= need and not basis.params.get("drop_constant", False)
@@ -202,8 +246,6 @@ class DescriptorInit:
         from pyFM.functional import FunctionalMapping
 
         t0 = time.perf_counter()
-        if self.k < 1:
-            raise InitializerError(f"DescriptorInit: k must be positive, got {self.k}")
         landmarks = pair_landmarks(pair, "DescriptorInit") if self.landmarks else None
         lb1, own1 = self._lb(basis1, pair.source)
         lb2, own2 = self._lb(basis2, pair.target)

@@ -13,6 +13,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 MESH_SUFFIXES = (".off", ".obj", ".ply", ".stl")
+MASS_KINDS = ("voronoi", "barycentric")
 
 
 class MeshError(ValueError):
@@ -272,6 +273,28 @@ class Mesh:
         return self
 
 
+def off_vertex_count(path: Path) -> int | None:
+    """The vertex count in an OFF header, or None when the file does not start like one; a file that is not
+    text (binary garbage) is a :class:`MeshError` naming it."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            tokens = []
+            for line in fh:
+                line = line.split("#", 1)[0].strip()
+                if line:
+                    tokens += line.split()
+                if len(tokens) >= 2 and tokens[0].upper().endswith("OFF"):
+                    return int(tokens[1])
+                if len(tokens) >= 1 and not tokens[0].upper().endswith("OFF"):
+                    return None
+    except UnicodeDecodeError as exc:
+        raise MeshError(f"{path}: not a text OFF file (it holds bytes that are not UTF-8 text: binary garbage "
+                        "or a binary OFF)") from exc
+    except ValueError as exc:
+        raise MeshError(f"{path}: the OFF header has no vertex count ({exc})") from exc
+    return None
+
+
 def load_mesh(path, normalize: bool = True, validate: bool = True) -> Mesh:
     """Load an OFF/OBJ/PLY/STL triangle mesh keeping the file's vertex order.
 
@@ -288,7 +311,8 @@ def load_mesh(path, normalize: bool = True, validate: bool = True) -> Mesh:
     try:
         loaded = trimesh.load(path, process=False, maintain_order=True, force="mesh")
     except Exception as exc:  # trimesh raises many types for malformed files
-        raise MeshError(f"{path}: could not be read as a mesh ({type(exc).__name__}: {exc})") from exc
+        detail = str(exc) if str(exc).isprintable() else ascii(str(exc)[:80])  # binary garbage quoted, not printed
+        raise MeshError(f"{path}: could not be read as a mesh ({type(exc).__name__}: {detail})") from exc
     faces = np.asarray(loaded.faces)
     if faces.ndim != 2 or faces.shape[1:] != (3,) or faces.shape[0] == 0:
         raise MeshError(f"{path}: contains no triangles")

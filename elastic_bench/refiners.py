@@ -133,6 +133,11 @@ class ZoomOut:
         if self.step < 1:
             raise ValueError(f"ZoomOut step must be a positive integer, got {self.step}")
 
+    @property
+    def basis_k(self) -> int:
+        """Functions of its bases the stage uses (checked against the bases before any work)."""
+        return self.k_max
+
     def schedule(self) -> list[int]:
         """The sizes k of the successive functional maps after C_kmin."""
         ks = list(range(self.k_min + self.step, self.k_max + 1, self.step))
@@ -177,6 +182,14 @@ class DirectConversion:
     backend: str = "auto"
     max_condition: float = fm.MAX_CONDITION
 
+    def __post_init__(self):
+        if self.k < 1:
+            raise ValueError(f"DirectConversion needs k >= 1, got k={self.k}")
+
+    @property
+    def basis_k(self) -> int:
+        return self.k
+
     def __call__(self, start: Correspondence, basis1: Basis, basis2: Basis) -> Correspondence:
         t0 = time.perf_counter()
         with single_threaded_blas():
@@ -205,6 +218,10 @@ class PyFMZoomOut:
                 f"PyFMZoomOut needs 1 <= k_min <= k_max with k_max - k_min a multiple of step, "
                 f"got k_min={self.k_min}, k_max={self.k_max}, step={self.step}"
             )
+
+    @property
+    def basis_k(self) -> int:
+        return self.k_max
 
     def __call__(self, start: Correspondence, basis1: Basis, basis2: Basis) -> Correspondence:
         from pyFM.refine.zoomout import zoomout_refine

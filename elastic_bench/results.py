@@ -70,7 +70,7 @@ def write_run_outputs(out_dir: Path, rows: list[dict], thresholds: np.ndarray, s
         (out_dir / "failures.csv").unlink(missing_ok=True)
     if not rows:
         return f"no results in {out_dir} ({len(failures)} failures)"
-    results = pd.DataFrame(rows).drop(columns=["digest"])
+    results = pd.DataFrame(rows).drop(columns=["digest", "input_digest"], errors="ignore")
     write_csv(results, out_dir / "results.csv")
     curves = method_curves(results, store, thresholds)
     write_csv(curves, out_dir / "curves.csv")

@@ -8,6 +8,8 @@ Run directory: ``.hydra/`` (Hydra's config), ``config_resolved.yaml``, ``pairs/<
 from __future__ import annotations
 
 import logging
+import os
+import sys
 import time
 import traceback
 from pathlib import Path
@@ -16,20 +18,41 @@ import hydra
 import numpy as np
 import pandas as pd
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
+from elastic_bench.bases.basis import BasisError
 from elastic_bench.bases.cache import BasisCache
-from elastic_bench.config import ConfigError, blas_threads, build, build_methods, used_bases
+from elastic_bench.config import ConfigError, blas_threads, build, build_methods, check_types, unknown_keys, used_bases
+from elastic_bench.datasets.base import DatasetError
 from elastic_bench.evaluate import default_thresholds, point_errors, set_distances, summarize, symmetric_aware
-from elastic_bench.geodesics import GeodesicCache
+from elastic_bench.geodesics import GeodesicCache, GeodesicError
+from elastic_bench.ground_truth import GroundTruthError
+from elastic_bench.initializers import InitializerError
+from elastic_bench.mesh import MeshError
 from elastic_bench.paths import REPO_ROOT
-from elastic_bench.pipeline import run_method
+from elastic_bench.pipeline import MethodError, run_method
 from elastic_bench.results import write_run_outputs
-from elastic_bench.store import RunStore, config_digest
+from elastic_bench.store import FileDigests, RunStore, config_digest
 
 log = logging.getLogger("elastic_bench")
+
+# How to get what an initializer needs when the data lacks it (see check_before_work).
+NEEDS_HINTS = {
+    "landmarks": "use an initializer that needs none, e.g. init=descriptors_no_landmarks (WKS descriptors)",
+    "initial_map": "give a map file with init.path=FILE, or another initializer",
+}
+
+
+class PairsFailed(RuntimeError):
+    """Some pair/method runs failed (after all others ran); ``failures.csv`` has their tracebacks."""
+
+
+# Errors of the user's inputs (configuration, data files): one line on stderr, no traceback.
+USER_ERRORS = (ConfigError, DatasetError, MeshError, GroundTruthError, InitializerError, BasisError, MethodError,
+               GeodesicError, FileNotFoundError, PairsFailed)
 
 
 def select_pairs(available: list[str], selection) -> list[str]:
@@ -62,12 +85,55 @@ def stage_summary(method) -> dict:
     }
 
 
+def check_config_keys(cfg: DictConfig) -> None:
+    """Unknown keys (``+foo=1``) and ill-typed initializer or refiner parameters, before anything is built."""
+    unknown = unknown_keys(cfg)
+    if unknown:
+        raise ConfigError(f"unknown config keys {unknown}: the run does not read them (added with '+'?); "
+                          "see elastic-bench --cfg job for the keys there are")
+    for key in ("init", "refiner"):
+        check_types(cfg, key)
+
+
+def check_before_work(methods, builders: dict, dataset, pairs: list[str]) -> None:
+    """What the methods need of the selected pairs, checked before any basis is built: the annotations each
+    initializer reads (``needs``: landmarks, an initial map), each stage's k (``basis_k``) against its
+    basis' k, and each basis' k against the smallest mesh (from the files' headers)."""
+    facts = dataset.facts(pairs)
+    for method in methods:
+        init = method.stages[0].step
+        for what in getattr(init, "needs", ()):
+            lacking = [name for name, f in facts.items() if not getattr(f, what)]
+            if lacking:
+                raise ConfigError(
+                    f"method {method.label!r}: {type(init).__name__} needs {what.replace('_', ' ')}, but {len(lacking)} "
+                    f"of the {len(pairs)} selected pairs of {dataset.name} have none (e.g. {lacking[0]!r}); {NEEDS_HINTS[what]}"
+                )
+        for stage in method.stages:
+            k, have = getattr(stage.step, "basis_k", None), builders[stage.basis].k
+            if k is not None and k > have:
+                raise ConfigError(f"method {method.label!r}: {stage.step_name} uses {k} functions of basis {stage.basis!r}, "
+                                  f"which has bases.{stage.basis}.k = {have}; raise it or lower the stage's k")
+    if not facts:
+        return
+    smallest = min(min(f.n_source, f.n_target) for f in facts.values())
+    for name, builder in builders.items():
+        most = builder.max_k(smallest) if hasattr(builder, "max_k") else builder.k
+        if builder.k > most:
+            raise ConfigError(
+                f"bases.{name}.k = {builder.k}, but the smallest mesh of the selected pairs has {smallest} vertices, "
+                f"which allows at most {most} {builder.kind} functions; lower refiner.k_max (the bases follow it) "
+                f"or bases.{name}.k"
+            )
+
+
 class Run:
     """Everything built from one configuration, validated before any heavy work."""
 
     def __init__(self, cfg: DictConfig, out_dir: Path, launcher: dict | None = None):
         self.cfg = cfg
         self.out_dir = out_dir
+        check_config_keys(cfg)
         self.dataset = build(cfg, "dataset")
         self.methods = build_methods(cfg)
         self.builders = {name: build(cfg, f"bases.{name}") for name in used_bases(self.methods)}
@@ -80,7 +146,9 @@ class Run:
         self.threads = blas_threads(cfg.threads, launcher.get("n_jobs") or 1, launcher.get("cpus_per_task"))
         self.pairs = select_pairs(self.dataset.pair_names(), _plain(cfg.pairs))
         self.dataset.validate(self.pairs)
-        self.store = RunStore(out_dir)
+        check_before_work(self.methods, self.builders, self.dataset, self.pairs)
+        digests = FileDigests()
+        self.store = RunStore(out_dir, {p: digests.files(self.dataset.input_files(p)) for p in self.pairs})
         resolved = OmegaConf.to_container(cfg, resolve=True)
         self.digests = {
             m.label: config_digest(
@@ -143,18 +211,24 @@ class Run:
         self.store.save(method.label, pair.name, row, arrays)
 
     def execute(self) -> list[dict]:
+        """Run every pending pair; returns the failures. Ctrl-C stops after the current pair's last complete
+        write (stored results are written atomically) and sets ``interrupted``."""
         failures: list[dict] = []
+        self.interrupted = False
         work = [(p, self.pending(p)) for p in self.pairs]
         todo = [(p, ms) for p, ms in work if ms]
         skipped = len(self.pairs) - len(todo)
         if skipped:
             log.info("%d of %d pairs already done in %s; skipping them", skipped, len(self.pairs), self.out_dir)
         with threadpool_limits(self.threads):
-            for pair_name, methods in tqdm(todo, desc=f"{self.dataset.name}", unit="pair", disable=not todo):
-                try:
-                    self.run_pair(pair_name, methods, failures)
-                except Exception as exc:
-                    failures.extend(_failure(pair_name, m.label, exc) for m in methods)
+            try:
+                for pair_name, methods in tqdm(todo, desc=f"{self.dataset.name}", unit="pair", disable=not todo):
+                    try:
+                        self.run_pair(pair_name, methods, failures)
+                    except Exception as exc:
+                        failures.extend(_failure(pair_name, m.label, exc) for m in methods)
+            except KeyboardInterrupt:
+                self.interrupted = True
         return failures
 
 
@@ -175,17 +249,37 @@ def run(cfg: DictConfig) -> float:
     run_ = Run(cfg, out_dir, launcher)
     (out_dir / "config_resolved.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     failures = run_.execute()
-    summary = write_run_outputs(out_dir, run_.store.rows(run_.digests), run_.thresholds, run_.store, failures)
+    rows = run_.store.rows(run_.digests)
+    summary = write_run_outputs(out_dir, rows, run_.thresholds, run_.store, failures)
     print(summary)
+    print(f"results: {out_dir} (results.csv, summary.md, curves.csv, cumulative.png, median.png)", flush=True)
+    if run_.interrupted:
+        done = len({row["pair"] for row in rows})
+        print(f"elastic-bench: interrupted; results.csv holds the {done} finished of {len(run_.pairs)} pairs. "
+              "Rerun the same command to resume: finished pairs are skipped.", file=sys.stderr, flush=True)
+        raise SystemExit(130)
     if failures and cfg.fail_on_error:
-        raise RuntimeError(f"{len(failures)} pair/method runs failed; see {out_dir / 'failures.csv'}")
-    rows = pd.read_csv(out_dir / "results.csv") if (out_dir / "results.csv").exists() else None
-    return float(rows["mean_error"].mean()) if rows is not None and len(rows) else float("nan")
+        raise PairsFailed(f"{len(failures)} pair/method runs failed; see {out_dir / 'failures.csv'}")
+    return float(pd.DataFrame(rows)["mean_error"].mean()) if rows else float("nan")
+
+
+def report_user_error(exc: Exception) -> None:
+    """One line on stderr and exit status 1 for an error in the user's inputs; the traceback (re-raised)
+    under ``HYDRA_FULL_ERROR=1`` and in sweeps, where a failed job must not stop the others."""
+    if os.environ.get("HYDRA_FULL_ERROR") == "1" or HydraConfig.get().mode == RunMode.MULTIRUN:
+        raise exc
+    message = " ".join(str(exc).split())
+    print(f"elastic-bench: {type(exc).__name__}: {message} [HYDRA_FULL_ERROR=1 shows the traceback]", file=sys.stderr,
+          flush=True)
+    raise SystemExit(1)
 
 
 @hydra.main(version_base="1.3", config_path=str(REPO_ROOT / "conf"), config_name="config")
 def main(cfg: DictConfig) -> float:
-    return run(cfg)
+    try:
+        return run(cfg)
+    except USER_ERRORS as exc:
+        report_user_error(exc)
 
 
 if __name__ == "__main__":

@@ -104,3 +104,44 @@ def test_launcher_configs_compose(launcher, target):
         assert cfg.hydra.launcher.cpus_per_task == 4 and "submitit" in cfg.hydra.launcher.submitit_folder
     else:
         assert cfg.hydra.launcher.n_jobs == 2
+
+
+NO_LANDMARKS = ["faust_5k", "tosca_iso_5k", "scape", "shrec07", "faust_registrations"]
+
+
+@pytest.mark.parametrize("dataset", NO_LANDMARKS)
+def test_datasets_without_landmarks_start_from_descriptors_without_landmarks(dataset):
+    cfg = compose_with([f"dataset={dataset}"])
+    assert cfg.init._target_.endswith("DescriptorInit") and cfg.init.landmarks is False
+    assert compose_with([f"dataset={dataset}", "init=landmarks"]).init._target_.endswith("LandmarkInit")  # user wins
+    assert compose_with([]).init._target_.endswith("LandmarkInit")  # synthetic has landmarks
+
+
+def test_experiments_keep_their_own_initializer():
+    assert compose_with(["experiments=fig9_vector_vs_projected"]).init._target_.endswith("GroundTruthProjection")
+    assert compose_with(["experiments=fig5_caricature"]).init._target_.endswith("LandmarkInit")
+
+
+@pytest.mark.parametrize("override, message", [
+    ("refiner.k_max=abc", "'refiner.k_max' must be an integer, got 'abc'"),
+    ("refiner.k_max=50.5", "'refiner.k_max' must be an integer, got 50.5"),
+    ("refiner.regularized=3", "'refiner.regularized' must be a boolean"),
+    ("bases.elastic.bending_weight=abc", "'bases.elastic.bending_weight' must be a number"),
+    ("bases.elastic.bending_weight=-1", "bending_weight >= 0"),
+    ("init.k=0", "k must be positive"),
+])
+def test_parameter_types_and_ranges_fail_when_built(override, message):
+    from elastic_bench.runner import check_config_keys
+
+    cfg = compose_with([override])
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(")):
+        check_config_keys(cfg)
+        build_methods(cfg)
+        build(cfg, "bases.elastic")
+
+
+def test_added_keys_are_unknown():
+    from elastic_bench.config import unknown_keys
+
+    assert unknown_keys(compose_with(["+foo=1", "+eval.bar=2", "+cache.baz=3"])) == ["eval.bar", "cache.baz", "foo"]
+    assert unknown_keys(compose_with([])) == []

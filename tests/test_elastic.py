@@ -103,11 +103,20 @@ def test_degenerate_kernel_is_detected_after_the_solve():
 
 
 @pytest.mark.parametrize(
-    "builder, message",
-    [(ElasticBasis(k=0), "k must be positive"), (ElasticBasis(k=10_000), "dofs"), (ElasticBasis(shift=0.0), "negative")],
+    "params, message",
+    [({"k": 0}, "k must be positive"), ({"shift": 0.0}, "negative"), ({"bending_weight": -1.0}, "bending_weight >= 0"),
+     ({"mass": "lumpy"}, "mass must be one of")],
 )
-def test_bad_parameters_raise(shape, builder, message):
+def test_bad_parameters_raise_when_the_builder_is_made(params, message):
     with pytest.raises(BasisError, match=message):
+        ElasticBasis(**params)  # before any mesh is seen
+
+
+@pytest.mark.parametrize("vector", [False, True])
+def test_more_modes_than_the_mesh_allows_raise(shape, vector):
+    builder = ElasticBasis(k=10_000, vector=vector)
+    assert builder.max_k(shape.n_vertices) == (3 * shape.n_vertices - 7 if vector else shape.n_vertices - 1)
+    with pytest.raises(BasisError, match="dofs"):
         builder.compute(shape)
 
 

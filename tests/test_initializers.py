@@ -119,7 +119,7 @@ def test_noisy_ground_truth(faust):
     assert distance.max() <= sigma and np.mean(noisy != gt) > 0.5
     np.testing.assert_array_equal(init.NoisyGroundTruth(sigma=0.0)(pair).p2p, gt)
     with pytest.raises(InitializerError, match="sigma must be non-negative"):
-        init.NoisyGroundTruth(sigma=-1.0)(pair)
+        init.NoisyGroundTruth(sigma=-1.0)
 
 
 def test_descriptor_init(faust):
@@ -172,4 +172,4 @@ def test_ground_truth_initializers_need_ground_truth(faust):
     with pytest.raises(BasisError, match="GroundTruthProjection: k=100 exceeds"):
         init.GroundTruthProjection(k=100)(pair, *bases)
     with pytest.raises(InitializerError, match="k must be positive"):
-        init.IdentityInit(k=0)(pair, *bases)
+        init.IdentityInit(k=0)

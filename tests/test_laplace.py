@@ -60,7 +60,9 @@ def test_bad_requests(sphere):
     with pytest.raises(BasisError, match="asked for 7"):
         basis.truncate(7)
     with pytest.raises(BasisError, match="k must be positive"):
-        LaplaceBeltramiBasis(k=0).compute(sphere)
+        LaplaceBeltramiBasis(k=0)
+    with pytest.raises(BasisError, match=f"exceed the {sphere.n_vertices - 1} that a mesh of {sphere.n_vertices}"):
+        LaplaceBeltramiBasis(k=sphere.n_vertices).compute(sphere)
 
 
 @pytest.mark.realdata

@@ -64,6 +64,18 @@ def test_missing_file_and_format(tmp_path):
         load_mesh(tmp_path / "m.xyz")
 
 
+@pytest.mark.parametrize("header", [b"", b"OFF\n4 4 0\n"])
+def test_binary_garbage_in_an_off_file_names_the_file(tmp_path, header):
+    from elastic_bench.datasets.base import vertex_count
+
+    path = tmp_path / "garbage.off"
+    path.write_bytes(header + bytes(np.random.default_rng(0).integers(128, 256, 4000, dtype=np.uint8)))
+    for read in (vertex_count, load_mesh):  # the dataset's header check, then the loader
+        with pytest.raises(MeshError, match=r"garbage\.off: (not a text OFF file|could not be read)") as info:
+            read(path)
+        assert "\n" not in str(info.value)
+
+
 def test_components_and_pinched_vertices_warn():
     s = icosphere(1)
     two = Mesh(np.vstack([s.vertices, s.vertices + 3]), np.vstack([s.faces, s.faces + s.n_vertices]), "two")

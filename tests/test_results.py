@@ -3,6 +3,7 @@ import pandas as pd
 import pytest
 
 from elastic_bench.results import summary_table
+from elastic_bench.store import FileDigests, RunStore
 
 
 def _rows(method, means, **extra):
@@ -32,3 +33,32 @@ def test_summary_carries_secondary_scores_and_omits_wins_for_one_method():
     assert table["mean_error_symmetric_aware"].item() == pytest.approx(0.15)
     assert "median_error@markers" not in table and "best_on_pairs" not in table
     assert list(table.columns)[-1] == "method_seconds"
+
+
+def test_an_unreadable_stored_result_counts_as_missing_with_a_warning_naming_it(tmp_path):
+    store = RunStore(tmp_path)
+    path = store.save("m", "p", {"method": "m", "pair": "p", "digest": "d"}, {"errors": np.linspace(0, 1, 5000)})
+    assert store.is_done("m", "p", "d")
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])  # truncated: zipfile.BadZipFile inside np.load
+    with pytest.warns(UserWarning, match=f"stored result {path} is unreadable.*recomputing"):
+        assert not store.is_done("m", "p", "d")
+    with pytest.warns(UserWarning, match="unreadable"):
+        assert store.rows({"m": "d"}) == []
+    path.write_bytes(b"")  # empty: missing as well
+    with pytest.warns(UserWarning, match="unreadable"):
+        assert store.read_row(path) is None
+
+
+def test_a_changed_input_file_makes_a_stored_result_stale(tmp_path):
+    mesh = tmp_path / "a.off"
+    mesh.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    digests = FileDigests()
+    before = digests.files([mesh])
+    RunStore(tmp_path / "run", {"p": before}).save("m", "p", {"method": "m", "pair": "p", "digest": "d"}, {})
+    assert RunStore(tmp_path / "run", {"p": before}).is_done("m", "p", "d")
+    mesh.write_text(mesh.read_text().replace("1 0 0", "2 0 0"))  # same size, new content
+    after = FileDigests().files([mesh])
+    assert after != before
+    stale = RunStore(tmp_path / "run", {"p": after})
+    assert not stale.is_done("m", "p", "d") and stale.rows({"m": "d"}) == []

@@ -20,8 +20,8 @@ RUN_FILES = ["results.csv", "curves.csv", "cumulative.png", "median.png", "summa
              ".hydra/config.yaml"]
 
 
-def run_app(*args, cwd, check=True):
-    env = {**os.environ, "MPLBACKEND": "Agg"}
+def run_app(*args, cwd, check=True, env=None):
+    env = {**os.environ, "MPLBACKEND": "Agg", **(env or {})}
     proc = subprocess.run([sys.executable, "-m", "elastic_bench.runner", *args], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=600)
     if check and proc.returncode != 0:
@@ -125,11 +125,10 @@ def test_sweep_survives_a_failing_job(tmp_path):
     proc = run_app("-m", *SMALL[1:], "dataset.n_pairs=1", "method=lb", "bases.lb.k=5000,20",
                    f"hydra.sweep.dir={sweep}", cwd=tmp_path, check=False)
     (good,) = sweep.glob("*bases.lb.k=20,*")
-    (bad,) = sweep.glob("*bases.lb.k=5000,*")  # ran first and failed
+    (bad,) = sweep.glob("*bases.lb.k=5000,*")  # ran first and failed before any work
     assert (good / "results.csv").is_file() and len(pd.read_csv(good / "results.csv")) == 1
-    failures = pd.read_csv(bad / "failures.csv")
-    assert len(failures) == 1 and "5000" in failures["error"].iloc[0]
-    assert "failed" in proc.stderr
+    assert not (bad / "pairs").exists()
+    assert "bases.lb.k = 5000" in proc.stderr and "300 vertices" in proc.stderr
 
 
 def test_report_aggregates_runs(default_run, tmp_path):
@@ -156,3 +155,112 @@ def test_regression_check_flags_a_perturbed_baseline(default_run, tmp_path):
     assert table.loc["lb", "verdict"].startswith("REGRESSION") and "auc" in table.loc["lb", "verdict"]
     assert table.loc["elastic", "verdict"] == "ok"
     assert yaml.safe_load((out / ".hydra" / "overrides.yaml").read_text())  # the run records its overrides
+
+
+# ------------------------------------------------------------------ a user's first hour: faults (issue 11)
+FOLDER = ["dataset=folder", "method=lb", "init=ground_truth", "init.k=10", "refiner.k_max=20", "bases.lb.k=20"]
+
+
+@pytest.fixture
+def folder_data(tmp_path):
+    """A folder dataset of one pair (two icospheres, the target bumped), dense identity map, no landmarks."""
+    from tests.meshes import icosphere
+    from tests.test_datasets import write_lines, write_off
+
+    from elastic_bench.mesh import Mesh
+
+    root = tmp_path / "data"
+    sphere = icosphere(2)
+    bumped = sphere.vertices * (1 + 0.2 * sphere.vertices[:, :1] ** 2)
+    write_off(root / "meshes" / "a.off", sphere)
+    write_off(root / "meshes" / "b.off", Mesh(bumped, sphere.faces))
+    (root / "pairs.txt").write_text("a b\n")
+    write_lines(root / "maps" / "a__b.txt", np.arange(sphere.n_vertices))
+    return root
+
+
+def one_line_error(proc) -> str:
+    """The error line of a run that failed on a user error: exit 1, no traceback."""
+    assert proc.returncode == 1, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr, proc.stderr
+    (line,) = [l for l in proc.stderr.splitlines() if l.startswith("elastic-bench: ")]
+    return line
+
+
+def test_missing_landmarks_fail_before_any_basis_with_one_line(folder_data, tmp_path):
+    out = tmp_path / "o"
+    args = [*FOLDER, f"dataset.root={folder_data}", "init=landmarks", f"hydra.run.dir={out}",
+            f"cache.dir={tmp_path / 'cache'}"]
+    line = one_line_error(run_app(*args, cwd=tmp_path, check=False))
+    assert "LandmarkInit needs landmarks" in line and "'a__b'" in line and "init=descriptors_no_landmarks" in line
+    assert not (out / "pairs").exists() and not (tmp_path / "cache").exists()  # no basis was built
+    full = run_app(*args, cwd=tmp_path, check=False, env={"HYDRA_FULL_ERROR": "1"})
+    assert full.returncode != 0 and "Traceback" in full.stderr and "needs landmarks" in full.stderr
+
+
+@pytest.mark.parametrize("override, message", [
+    ("refiner.k_max=abc", "'refiner.k_max' must be an integer, got 'abc'"),
+    ("refiner.k_max=50.5", "'refiner.k_max' must be an integer, got 50.5"),
+    ("+foo=1", "unknown config keys ['foo']"),
+    ("bases.lb.k=500", "bases.lb.k = 500, but the smallest mesh of the selected pairs has 162 vertices"),
+    ("bases.lb.k=15", "ZoomOut uses 20 functions of basis 'lb', which has bases.lb.k = 15"),
+])
+def test_bad_parameters_fail_before_work_with_one_line(folder_data, tmp_path, override, message):
+    out = tmp_path / "o"
+    proc = run_app(*FOLDER, f"dataset.root={folder_data}", override, f"hydra.run.dir={out}", cwd=tmp_path, check=False)
+    assert message in one_line_error(proc)
+    assert not (out / "pairs").exists()
+
+
+def test_a_changed_mesh_or_map_invalidates_the_stored_result(folder_data, tmp_path):
+    out = tmp_path / "o"
+    args = [*FOLDER, f"dataset.root={folder_data}", f"hydra.run.dir={out}"]
+    first = run_app(*args, cwd=tmp_path)
+    assert f"results: {out}" in first.stdout  # the run says where its results are
+    error = pd.read_csv(out / "results.csv")["mean_error"].item()
+    assert "already done" in (lambda p: p.stdout + p.stderr)(run_app(*args, cwd=tmp_path))
+    shift = np.roll(np.arange(162), 40)  # a different (wrong) map, changed in place
+    (folder_data / "maps" / "a__b.txt").write_text("".join(f"{v}\n" for v in shift))
+    proc = run_app(*args, cwd=tmp_path)
+    assert "already done" not in proc.stdout + proc.stderr
+    changed_map = pd.read_csv(out / "results.csv")["mean_error"].item()
+    assert changed_map != pytest.approx(error)
+    mesh = folder_data / "meshes" / "b.off"
+    mesh.write_text(mesh.read_text().replace("0.", "1.", 30))  # the target moved, in place
+    proc = run_app(*args, cwd=tmp_path)
+    assert "already done" not in proc.stdout + proc.stderr
+    assert pd.read_csv(out / "results.csv")["mean_error"].item() != pytest.approx(changed_map)
+
+
+def test_a_truncated_stored_result_is_recomputed_with_a_warning(default_run, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(default_run[0], out)
+    stored = out / "pairs" / "elastic" / "pair01.npz"
+    stored.write_bytes(stored.read_bytes()[:500])
+    proc = run_app(*SMALL, f"hydra.run.dir={out}", cwd=tmp_path)
+    assert f"stored result {stored} is unreadable" in proc.stderr and "BadZipFile" in proc.stderr
+    assert len(pd.read_csv(out / "results.csv")) == 6 and np.load(stored)["errors"].size > 0
+
+
+def test_sigint_writes_results_for_the_finished_pairs_and_says_how_to_resume(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "o"
+    args = [*SMALL, "dataset.n_pairs=8", "method=lb", f"hydra.run.dir={out}"]
+    proc = subprocess.Popen([sys.executable, "-m", "elastic_bench.runner", *args], cwd=tmp_path,
+                            env={**os.environ, "MPLBACKEND": "Agg"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    first = out / "pairs" / "lb" / "pair00.npz"
+    deadline = time.monotonic() + 300
+    while not first.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 130, stdout[-2000:] + stderr[-2000:]
+    done = pd.read_csv(out / "results.csv")
+    assert 1 <= len(done) < 8 and "Traceback" not in stderr
+    assert "interrupted" in stderr and "Rerun the same command to resume" in stderr
+    resumed = run_app(*args, cwd=tmp_path)
+    assert f"{len(done)} of 8 pairs already done" in resumed.stdout + resumed.stderr
+    assert len(pd.read_csv(out / "results.csv")) == 8

@@ -1,4 +1,6 @@
 # TOSCA isometric, remeshed to ~5k vertices (BCICP), 284 within-class test pairs (the list file has 284 lines).
+defaults:   # no landmarks: WKS descriptors start every method (override with init=...)
+  - override /init@_global_.init: descriptors_no_landmarks
 _target_: elastic_bench.datasets.bcicp.BCICPDataset
 root: ${data_root}/tosca_iso_5k
 pairs_file: test_pairs.txt

@@ -15,7 +15,7 @@ import numpy as np
 from elastic_bench.bases.basis import Basis, BasisError
 from elastic_bench.bases.eigen import smallest_eigenpairs
 from elastic_bench.bases.shell import shell_hessian
-from elastic_bench.mesh import Mesh
+from elastic_bench.mesh import MASS_KINDS, Mesh
 
 RIGID_MOTIONS = 6
 
@@ -49,18 +49,28 @@ class ElasticBasis:
     def params(self) -> dict:
         return {"kind": self.kind, **asdict(self)}
 
-    def _check(self, mesh: Mesh) -> None:
+    def __post_init__(self):
+        """Parameters that need no mesh are checked when the builder is made, before any work."""
         if self.k < 1:
             raise BasisError(f"k must be positive, got {self.k}")
-        if self.k + RIGID_MOTIONS >= 3 * mesh.n_vertices:
-            raise BasisError(f"{mesh.name}: k = {self.k} elastic modes need more than {self.k + RIGID_MOTIONS} dofs, "
-                             f"the mesh has {3 * mesh.n_vertices}")
         if self.shift >= 0:
             raise BasisError(f"shift must be negative (the Hessian is singular), got {self.shift}")
         if self.bending_weight < 0 or self.mu <= 0 or self.mu / 2 + self.lam / 4 <= 0:
             raise BasisError(
                 f"need bending_weight >= 0, mu > 0 and mu/2 + lam/4 > 0, got {self.bending_weight}, {self.mu}, {self.lam}"
             )
+        if self.mass not in MASS_KINDS:
+            raise BasisError(f"mass must be one of {MASS_KINDS}, got {self.mass!r}")
+
+    def max_k(self, n_vertices: int) -> int:
+        """The most modes a mesh of ``n_vertices`` allows: the 3n dofs less the rigid motions (vector modes);
+        projected modes are n scalar functions, so at most n - 1 of them can be independent beyond rigidity."""
+        return 3 * n_vertices - RIGID_MOTIONS - 1 if self.vector else n_vertices - 1
+
+    def _check(self, mesh: Mesh) -> None:
+        if self.k > self.max_k(mesh.n_vertices):
+            raise BasisError(f"{mesh.name}: k = {self.k} {self.kind} modes exceed the {self.max_k(mesh.n_vertices)} "
+                             f"that a mesh of {mesh.n_vertices} vertices ({3 * mesh.n_vertices} dofs) allows")
         if mesh.n_components > 1:
             raise BasisError(
                 f"{mesh.name}: the mesh has {mesh.n_components} connected components, so its elastic energy has "

@@ -9,7 +9,7 @@ import scipy.sparse as sp
 
 from elastic_bench.bases.basis import Basis, BasisError
 from elastic_bench.bases.eigen import smallest_eigenpairs
-from elastic_bench.mesh import Mesh
+from elastic_bench.mesh import MASS_KINDS, Mesh
 
 
 def cotan_laplacian(mesh: Mesh) -> sp.csr_matrix:
@@ -44,9 +44,20 @@ class LaplaceBeltramiBasis:
     def params(self) -> dict:
         return {"kind": self.kind, **asdict(self)}
 
-    def compute(self, mesh: Mesh) -> Basis:
+    def __post_init__(self):
         if self.k < 1:
             raise BasisError(f"k must be positive, got {self.k}")
+        if self.mass not in MASS_KINDS:
+            raise BasisError(f"mass must be one of {MASS_KINDS}, got {self.mass!r}")
+
+    def max_k(self, n_vertices: int) -> int:
+        """The most eigenfunctions a mesh of ``n_vertices`` allows (the eigensolver needs k < n)."""
+        return n_vertices - 1 - int(self.drop_constant)
+
+    def compute(self, mesh: Mesh) -> Basis:
+        if self.k > self.max_k(mesh.n_vertices):
+            raise BasisError(f"{mesh.name}: k = {self.k} LB eigenfunctions exceed the {self.max_k(mesh.n_vertices)} "
+                             f"that a mesh of {mesh.n_vertices} vertices allows")
         mass = mesh.mass(self.mass)
         n_eig = self.k + int(self.drop_constant)
         values, vectors = smallest_eigenpairs(cotan_laplacian(mesh), mass, n_eig, self.shift)

@@ -21,7 +21,7 @@ import numpy as np
 
 from elastic_bench.correspondence import PairInputs
 from elastic_bench.ground_truth import CorrespondingSets, GroundTruth, GroundTruthError
-from elastic_bench.mesh import MESH_SUFFIXES, Mesh, load_mesh
+from elastic_bench.mesh import MESH_SUFFIXES, Mesh, load_mesh, off_vertex_count
 from elastic_bench.paths import DATA_ENV
 
 PAIR_SEPARATOR = "__"
@@ -51,9 +51,24 @@ class LoadedPair:
     extra_ground_truths: Mapping[str, GroundTruth] = field(default_factory=dict)
     corresponding_sets: Mapping[str, CorrespondingSets] = field(default_factory=dict)
 
+    def facts(self) -> "PairFacts":
+        return PairFacts(self.source.n_vertices, self.target.n_vertices, self.landmarks is not None,
+                         self.initial_map is not None)
+
     def inputs(self) -> PairInputs:
         """What a method may see (the ground truth is there only for ablation initializers)."""
         return PairInputs(self.name, self.source, self.target, self.landmarks, self.initial_map, self.ground_truth)
+
+
+@dataclass(frozen=True)
+class PairFacts:
+    """What the runner checks before any work (:meth:`Dataset.facts`): the meshes' vertex counts and which
+    optional annotations (``landmarks``, ``initial_map``) the pair has."""
+
+    n_source: int
+    n_target: int
+    landmarks: bool = False
+    initial_map: bool = False
 
 
 class Dataset(ABC):
@@ -73,6 +88,16 @@ class Dataset(ABC):
     def validate(self, names: Sequence[str] | None = None) -> None:
         """Raise a clear error if a file of the selected pairs (default: all) is missing or its
         indices do not fit the meshes. Reads headers and index files only."""
+
+    def facts(self, names: Sequence[str]) -> dict[str, PairFacts]:
+        """:class:`PairFacts` of the named pairs. This default loads each pair; file datasets answer
+        from what :meth:`validate` read (headers and index files)."""
+        return {name: self.load_pair(name).facts() for name in names}
+
+    def input_files(self, name: str) -> list[Path]:
+        """The files a pair's results depend on (meshes, ground-truth and map files), for the digest that
+        invalidates stored results when one changes; none for generated data (the configuration says all)."""
+        return []
 
     def __len__(self) -> int:
         return len(self.pair_names())
@@ -115,6 +140,9 @@ class FileDataset(Dataset):
         self._meshes: OrderedDict[str, Mesh] = OrderedDict()
         self._mesh_cache_size = mesh_cache_size
         self._files: dict[tuple, np.ndarray] = {}
+        self._facts: dict[str, PairFacts] = {}
+        self._inputs: dict[str, list[Path]] = {}
+        self._reading: set[Path] | None = None
 
     # ---- to implement
     @abstractmethod
@@ -142,7 +170,7 @@ class FileDataset(Dataset):
     def load_pair(self, name: str) -> LoadedPair:
         pair = self.spec(name)
         source, target = self.mesh(pair.source), self.mesh(pair.target)
-        ann = self.annotations(pair, source.n_vertices, target.n_vertices)
+        ann = self._annotations(pair, source.n_vertices, target.n_vertices)
         for gt in (ann.ground_truth, ann.symmetric_ground_truth, *ann.extra_ground_truths.values()):
             if gt is not None:
                 gt.validate(source, target)
@@ -156,7 +184,31 @@ class FileDataset(Dataset):
             for shape in (pair.source, pair.target):
                 if shape not in counts:
                     counts[shape] = vertex_count(self.shape_path(shape))
-            self.annotations(pair, counts[pair.source], counts[pair.target])
+            ann = self._annotations(pair, counts[pair.source], counts[pair.target])
+            self._facts[pair.name] = PairFacts(counts[pair.source], counts[pair.target], ann.landmarks is not None,
+                                               ann.initial_map is not None)
+
+    def facts(self, names: Sequence[str]) -> dict[str, PairFacts]:
+        unknown = [n for n in names if n not in self._facts]
+        if unknown:
+            self.validate(unknown)
+        return {n: self._facts[n] for n in names}
+
+    def input_files(self, name: str) -> list[Path]:
+        if name not in self._inputs:
+            self.validate([name])
+        return self._inputs[name]
+
+    def _annotations(self, pair: PairSpec, n_source: int, n_target: int) -> Annotations:
+        """:meth:`annotations`, recording the index files it reads (with the meshes: the pair's input files)."""
+        self._reading = set()
+        try:
+            ann = self.annotations(pair, n_source, n_target)
+            meshes = {self.shape_path(pair.source), self.shape_path(pair.target)}
+            self._inputs[pair.name] = sorted(meshes | self._reading)
+        finally:
+            self._reading = None
+        return ann
 
     def mesh(self, shape: str) -> Mesh:
         """A shape's mesh, loaded (validated, unit area) once per instance while it stays in the cache."""
@@ -169,6 +221,8 @@ class FileDataset(Dataset):
 
     # ---- reading with a per-instance cache (index files are shared by many pairs)
     def indices(self, path: Path, base: int, column: int = 0, columns: int | None = None, row: bool = False) -> np.ndarray:
+        if self._reading is not None:
+            self._reading.add(path)
         key = (path, base, column, columns, row)
         if key not in self._files:
             self._files[key] = read_indices(path, base, column, columns, row)
@@ -255,16 +309,9 @@ def vertex_count(path: Path) -> int:
     require_file(path, "mesh")
     suffix = path.suffix.lower()
     if suffix == ".off":
-        with open(path) as fh:
-            tokens = []
-            for line in fh:
-                line = line.split("#", 1)[0].strip()
-                if line:
-                    tokens += line.split()
-                if len(tokens) >= 2 and tokens[0].upper().endswith("OFF"):
-                    return int(tokens[1])
-                if len(tokens) >= 1 and not tokens[0].upper().endswith("OFF"):
-                    break
+        count = off_vertex_count(path)
+        if count is not None:
+            return count
     elif suffix == ".obj":
         with open(path, "rb") as fh:
             return sum(1 for line in fh if line.startswith(b"v "))

@@ -30,7 +30,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.spatial import ConvexHull, cKDTree
 
-from elastic_bench.datasets.base import Dataset, DatasetError, LoadedPair
+from elastic_bench.datasets.base import Dataset, DatasetError, LoadedPair, PairFacts
 from elastic_bench.ground_truth import CorrespondingSets, GroundTruth
 from elastic_bench.mesh import Mesh
 
@@ -153,6 +153,11 @@ class SyntheticDataset(Dataset):
     def validate(self, names: Sequence[str] | None = None) -> None:
         for name in names or []:
             self._index(name)
+
+    def facts(self, names: Sequence[str]) -> dict[str, PairFacts]:
+        for name in names:
+            self._index(name)
+        return {n: PairFacts(self.source_vertices, self.target_vertices, self.n_landmarks > 0) for n in names}
 
     def _index(self, name: str) -> int:
         if name not in self.pair_names():
