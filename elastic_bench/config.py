@@ -181,11 +181,14 @@ def used_bases(methods: list[Method]) -> list[str]:
 
 def blas_threads(setting, parallel_jobs: int = 1, cpus_per_task: int | None = None) -> int:
     """BLAS threads for one job: ``auto`` is the job's CPUs on a cluster (submitit's ``cpus_per_task``),
-    else this machine's cores split among the parallel jobs (joblib's ``n_jobs``)."""
+    else $OMP_NUM_THREADS (when a positive integer) or this machine's cores, split among the parallel
+    jobs (joblib's ``n_jobs``)."""
     if setting in (None, "auto"):
         if cpus_per_task:
             return int(cpus_per_task)
-        return max(1, (os.cpu_count() or 1) // max(1, parallel_jobs))
+        omp = os.environ.get("OMP_NUM_THREADS", "")
+        budget = int(omp) if omp.isdigit() and int(omp) > 0 else (os.cpu_count() or 1)
+        return max(1, budget // max(1, parallel_jobs))
     if not isinstance(setting, int) or setting < 1:
         raise ConfigError(f"threads must be 'auto' or a positive integer, got {setting!r}")
     return setting

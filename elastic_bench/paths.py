@@ -8,11 +8,16 @@ DATA_ENV = "ELASTIC_BENCH_DATA"
 CACHE_ENV = "ELASTIC_BENCH_CACHE"
 
 
+def _setting(name: str, default: Path) -> Path:
+    """The path in environment variable ``name``; unset or empty (``NAME=``) means ``default``, never the cwd."""
+    return Path(os.environ.get(name) or default).expanduser().resolve()
+
+
 def data_root() -> Path:
     """Root of the real datasets: $ELASTIC_BENCH_DATA, else ``../shared/data`` beside the checkout."""
-    return Path(os.environ.get(DATA_ENV, REPO_ROOT.parent / "shared" / "data")).resolve()
+    return _setting(DATA_ENV, REPO_ROOT.parent / "shared" / "data")
 
 
 def cache_root() -> Path:
     """Root of on-disk caches (bases, geodesics): $ELASTIC_BENCH_CACHE, else ``~/.cache/elastic_bench``."""
-    return Path(os.environ.get(CACHE_ENV, Path.home() / ".cache" / "elastic_bench")).resolve()
+    return _setting(CACHE_ENV, Path.home() / ".cache" / "elastic_bench")

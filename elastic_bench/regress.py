@@ -145,22 +145,36 @@ def main(argv=None) -> int:
     if unknown:
         parser.error(f"unknown suite members {unknown}; the suite has {sorted(suite)}")
     out = args.run_dir or Path(tempfile.mkdtemp(prefix="elastic_bench_regress_"))
-    failed = False
+    verdicts = {}
     for name in names:
-        member = suite[name]
-        run_dir = out / name if args.run_dir else member.run(out)
-        if args.action == "update":
-            target = args.baselines / name
-            target.mkdir(parents=True, exist_ok=True)
-            for file in member.files:
-                shutil.copy2(run_dir / file, target / file)
-            print(f"baseline {name}: rewritten from {run_dir}")
-            continue
-        table = member.compare(args.baselines / name, run_dir)
-        print(f"\n== {name}\n{table.to_markdown(index=False, floatfmt='.4f')}")
-        failed |= table["verdict"].str.startswith("REGRESSION").any()
-    print("\nregression check:", "FAILED" if failed else "passed")
-    return int(failed)
+        try:
+            verdicts[name] = check_member(suite[name], args, out)
+        except Exception as exc:  # a member that cannot run or compare fails; the others still run
+            verdicts[name] = f"FAILED ({type(exc).__name__}: {' '.join(str(exc).split())[:300]})"
+            print(f"\n== {name}\n{verdicts[name]}", flush=True)
+    print("\n" + pd.DataFrame({"member": list(verdicts), "verdict": list(verdicts.values())}).to_markdown(index=False))
+    failed = [name for name, verdict in verdicts.items() if verdict != "ok"]
+    label = "update" if args.action == "update" else "regression check"
+    result = f"FAILED ({len(failed)} of {len(verdicts)} members: {', '.join(failed)})" if failed else "passed"
+    print(f"\n{label}: {result}; runs in {out}")
+    return int(bool(failed))
+
+
+def check_member(member: SuiteMember, args, out: Path) -> str:
+    """Run (unless ``--run-dir``) one suite member and compare it with its baseline, or rewrite the baseline;
+    returns ``ok`` or ``REGRESSION (...)``."""
+    run_dir = out / member.name if args.run_dir else member.run(out)
+    if args.action == "update":
+        target = args.baselines / member.name
+        target.mkdir(parents=True, exist_ok=True)
+        for file in member.files:
+            shutil.copy2(run_dir / file, target / file)
+        print(f"baseline {member.name}: rewritten from {run_dir}")
+        return "ok"
+    table = member.compare(args.baselines / member.name, run_dir)
+    print(f"\n== {member.name}\n{table.to_markdown(index=False, floatfmt='.4f')}", flush=True)
+    regressed = table.loc[table["verdict"].str.startswith("REGRESSION"), "verdict"]
+    return "ok" if regressed.empty else f"REGRESSION ({len(regressed)} of {len(table)} rows)"
 
 
 if __name__ == "__main__":

@@ -63,3 +63,26 @@ def test_corrupt_entry_is_detected_and_recomputed(tmp_path, sphere, damage):
 def test_disabled_cache_writes_nothing(tmp_path, sphere):
     BasisCache(tmp_path, enabled=False).get(LaplaceBeltramiBasis(k=4), sphere)
     assert not list(tmp_path.iterdir())
+
+
+def test_unwritable_cache_warns_and_goes_on(tmp_path, sphere):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")  # a cache root below a file cannot be created, even by root
+    cache = BasisCache(blocker / "bases")
+    with pytest.warns(UserWarning, match=f"basis cache {blocker / 'bases'} is not writable"):
+        basis = cache.get(LaplaceBeltramiBasis(k=6), sphere)
+    assert basis.k == 6
+
+
+def test_cache_files_respect_the_umask(tmp_path, sphere):
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        cache = BasisCache(tmp_path)
+        cache.get(LaplaceBeltramiBasis(k=6), sphere)
+    finally:
+        os.umask(old)
+    (path,) = tmp_path.glob("*.npz")
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644

@@ -84,9 +84,30 @@ def test_data_root_follows_the_environment(monkeypatch, tmp_path):
     assert Path(compose_with([]).data_root) == tmp_path.resolve()
 
 
+def test_empty_data_setting_means_the_default_not_the_cwd(monkeypatch, tmp_path):
+    from elastic_bench.paths import REPO_ROOT, cache_root, data_root
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("ELASTIC_BENCH_DATA", "")
+    monkeypatch.setenv("ELASTIC_BENCH_CACHE", "")
+    assert data_root() == (REPO_ROOT.parent / "shared" / "data").resolve() != tmp_path
+    assert cache_root() == (Path.home() / ".cache" / "elastic_bench").resolve()
+
+
+def test_auto_threads_respect_omp_num_threads(monkeypatch):
+    from elastic_bench.config import blas_threads
+
+    monkeypatch.setattr("os.cpu_count", lambda: 8)
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")
+    assert blas_threads("auto") == 2 and blas_threads("auto", parallel_jobs=2) == 1
+    monkeypatch.setenv("OMP_NUM_THREADS", "many")  # not a count: ignored
+    assert blas_threads("auto") == 8
+
+
 def test_blas_threads_split_among_parallel_jobs(monkeypatch):
     from elastic_bench.config import blas_threads
 
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
     monkeypatch.setattr("os.cpu_count", lambda: 8)
     assert blas_threads("auto") == 8 and blas_threads("auto", parallel_jobs=4) == 2
     assert blas_threads("auto", parallel_jobs=16) == 1 and blas_threads("auto", 1, cpus_per_task=3) == 3

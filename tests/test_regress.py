@@ -28,3 +28,23 @@ def test_every_suite_member_has_its_baseline_files():
         for file in member.files:
             assert (BASELINES / name / file).is_file(), f"{name}: {file} missing; run elastic-bench-regress update"
     assert suite["fig10_regularization"].kind == "error_vs_k" and suite["synthetic"].kind == "run"
+
+
+def test_check_runs_every_member_and_ends_with_a_summary(tmp_path, capsys):
+    from elastic_bench.regress import main
+
+    baselines = tmp_path / "baselines"
+    (baselines / "good").mkdir(parents=True)
+    (baselines / "suite.yaml").write_text("runs:\n  broken: []\n  good: []\n")
+    runs = tmp_path / "runs"
+    write_runs = [baselines / "good", runs / "good"]
+    for folder in write_runs:
+        folder.mkdir(parents=True, exist_ok=True)
+        pd.DataFrame({"method": ["lb"], "pair": ["p"], "auc": [0.9], "mean_error": [0.02]}).to_csv(folder / "results.csv", index=False)
+        pd.DataFrame({"method": "lb", "curve": "cumulative", "threshold": [0.0, 0.1], "fraction": [0.5, 1.0]}).to_csv(
+            folder / "curves.csv", index=False)
+    # "broken" has no run and no baseline: it fails, and "good" after it is still compared
+    assert main(["check", "--run-dir", str(runs), "--baselines", str(baselines)]) == 1
+    out = capsys.readouterr().out
+    assert "== good" in out and "| good     | ok" in out and "| broken   | FAILED (FileNotFoundError" in out
+    assert out.rstrip().splitlines()[-1].startswith("regression check: FAILED (1 of 2 members: broken)")

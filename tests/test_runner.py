@@ -2,6 +2,7 @@
 
 import os
 import shutil
+import stat
 import subprocess
 import sys
 
@@ -58,6 +59,10 @@ def test_run_writes_every_output_with_sensible_numbers(default_run):
     assert stored["p2p"].dtype.kind == "i" and stored["errors"].size == results["n_points"].iloc[0]
     assert "synthetic" in proc.stdout and "| lb" in proc.stdout  # the printed summary
     assert (out / "cumulative.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    umask = os.umask(0)
+    os.umask(umask)
+    for written in (out / "results.csv", stored_path := next((out / "pairs" / "lb").glob("*.npz"))):
+        assert stat.S_IMODE(written.stat().st_mode) == 0o666 & ~umask, stored_path  # not mkstemp's 0600
 
 
 def test_crease_sets_are_scored_and_summarized(tmp_path):

@@ -35,13 +35,22 @@ def _payload_digest(arrays: dict) -> str:
     return h.hexdigest()
 
 
+def _umask_mode() -> int:
+    """0o666 less the process umask: the mode ``open()`` would give a new file (mkstemp gives 0600)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
 def write_atomically(path: Path, write) -> None:
-    """Call ``write(file_object)`` on a temporary file beside ``path`` and rename it into place."""
+    """Call ``write(file_object)`` on a temporary file beside ``path`` and rename it into place, with the
+    permissions the umask gives new files."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
             write(fh)
+        os.chmod(tmp, _umask_mode())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -75,7 +84,11 @@ class BasisCache:
             if basis is not None:
                 return basis
         basis = builder.compute(mesh)
-        self._write(path, basis)
+        try:
+            self._write(path, basis)
+        except OSError as exc:  # a read-only or full cache costs the next run time, not this run's result
+            warnings.warn(f"basis cache {self.root} is not writable ({type(exc).__name__}: {exc}); going on "
+                          "without storing the basis (set cache.dir or $ELASTIC_BENCH_CACHE)", stacklevel=2)
         return basis
 
     def _read(self, path: Path) -> Basis | None:
