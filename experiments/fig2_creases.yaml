@@ -8,6 +8,7 @@
 defaults:
   - override /dataset: synthetic
   - override /method: [elastic_vs_lb, lb_then_elastic]
+  - override /basis@bases.elastic: elastic   # delta^2 = 1e-4, not the synthetic default's 1e-5
 
 name: fig2_creases
 dataset: {kind: cut_spheres, n_pairs: 3, source_vertices: 1500, target_vertices: 1800, cut_heights: [0.6, 0.1]}

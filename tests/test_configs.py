@@ -166,3 +166,10 @@ def test_added_keys_are_unknown():
 
     assert unknown_keys(compose_with(["+foo=1", "+eval.bar=2", "+cache.baz=3"])) == ["eval.bar", "cache.baz", "foo"]
     assert unknown_keys(compose_with([])) == []
+
+
+def test_the_synthetic_default_uses_the_non_isometric_bending_weight_and_fig2_keeps_its_own():
+    assert compose_with([]).bases.elastic.bending_weight == pytest.approx(1e-5)
+    assert compose_with(["bases.elastic.bending_weight=1e-3"]).bases.elastic.bending_weight == pytest.approx(1e-3)
+    assert compose_with(["experiments=fig2_creases"]).bases.elastic.bending_weight == pytest.approx(1e-4)
+    assert compose_with(["dataset=faust_5k"]).bases.elastic.bending_weight == pytest.approx(1e-4)

@@ -1,5 +1,7 @@
 # Embedded default: generated non-isometric pairs with creases, re-triangulated targets, exact ground truth
 # (see elastic_bench/datasets/synthetic.py). kind: features | cut_spheres (the paper's Fig. 2 shapes).
+defaults:   # strongly non-isometric pairs: the bending weight of Sec. 5.1 (bases.elastic.bending_weight=... overrides)
+  - override /basis@_global_.bases.elastic: elastic_nonisometric
 _target_: elastic_bench.datasets.synthetic.SyntheticDataset
 n_pairs: 2
 seed: 0
