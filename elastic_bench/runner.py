@@ -133,6 +133,7 @@ class Run:
     def __init__(self, cfg: DictConfig, out_dir: Path, launcher: dict | None = None):
         self.cfg = cfg
         self.out_dir = out_dir
+        self.progress = None  # the per-pair bar while pairs run
         check_config_keys(cfg)
         self.dataset = build(cfg, "dataset")
         self.methods = build_methods(cfg)
@@ -161,16 +162,24 @@ class Run:
     def pending(self, pair: str):
         return [m for m in self.methods if not self.store.is_done(m.label, pair, self.digests[m.label])]
 
+    def stage(self, text: str) -> None:
+        """Name the stage within a pair beside the progress bar (FAUST pairs take minutes)."""
+        log.debug(text)
+        if self.progress is not None:
+            self.progress.set_postfix_str(text, refresh=True)
+
     def run_pair(self, pair_name: str, methods, failures: list[dict]) -> None:
+        self.stage(f"{pair_name}: loading")
         pair = self.dataset.load_pair(pair_name)
         start = time.perf_counter()
-        bases = {
-            name: (self.cache.get(builder, pair.source), self.cache.get(builder, pair.target))
-            for name, builder in self.builders.items()
-            if any(name in m.basis_names for m in methods)
-        }
+        bases = {}
+        for name, builder in self.builders.items():
+            if any(name in m.basis_names for m in methods):
+                self.stage(f"{pair_name}: {name} basis, k={builder.k}")
+                bases[name] = (self.cache.get(builder, pair.source), self.cache.get(builder, pair.target))
         basis_seconds = time.perf_counter() - start
         for method in methods:
+            self.stage(f"{pair_name}: method {method.label}, then evaluation")
             try:
                 self.run_method_on_pair(method, pair, bases, basis_seconds)
             except Exception as exc:  # one failing method must not lose the others
@@ -220,15 +229,19 @@ class Run:
         skipped = len(self.pairs) - len(todo)
         if skipped:
             log.info("%d of %d pairs already done in %s; skipping them", skipped, len(self.pairs), self.out_dir)
-        with threadpool_limits(self.threads):
+        bar = tqdm(todo, desc=f"{self.dataset.name}", unit="pair", disable=not todo)
+        with threadpool_limits(self.threads), bar:
+            self.progress = bar
             try:
-                for pair_name, methods in tqdm(todo, desc=f"{self.dataset.name}", unit="pair", disable=not todo):
+                for pair_name, methods in bar:
                     try:
                         self.run_pair(pair_name, methods, failures)
                     except Exception as exc:
                         failures.extend(_failure(pair_name, m.label, exc) for m in methods)
             except KeyboardInterrupt:
                 self.interrupted = True
+            finally:
+                self.progress = None
         return failures
 
 

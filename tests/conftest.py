@@ -1,4 +1,6 @@
-"""Shared fixtures. Real-data tests read ../shared/data (or $ELASTIC_BENCH_DATA); in CI they never skip."""
+"""Shared fixtures. Real-data tests read ../shared/data (or $ELASTIC_BENCH_DATA); in CI they never skip.
+Every test that uses the ``shared_data`` fixture (directly or through another fixture) is marked ``realdata``;
+``slow`` marks the tests of more than a few seconds: ``pytest -m "not slow"`` is the fast subset."""
 
 import os
 
@@ -31,3 +33,9 @@ def _isolated_cache(tmp_path_factory):
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if "shared_data" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.realdata)

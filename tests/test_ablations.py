@@ -22,6 +22,7 @@ def table():
     return pair_error_vs_k(pair, bases, [5, 10, 20, 30], mean_error)
 
 
+@pytest.mark.slow
 def test_every_combination_and_size_is_reported(table):
     assert len(table) == 2 * 2 * 2 * 4
     counts = table.groupby(["basis", "conversion", "panel"])["k"].apply(list)
@@ -29,11 +30,13 @@ def test_every_combination_and_size_is_reported(table):
     assert np.isfinite(table["mean_error"]).all() and (table["mean_error"] >= 0).all()
 
 
+@pytest.mark.slow
 def test_upsampling_starts_from_the_representation_at_k_min(table):
     start = table[table.k == 5].pivot_table(index=["basis", "conversion"], columns="panel", values="mean_error")
     np.testing.assert_allclose(start["representation"], start["upsampling"])
 
 
+@pytest.mark.slow
 def test_representation_improves_with_k(table):
     rep = table[(table.panel == "representation") & (table.conversion == "regularized")]
     for _, rows in rep.groupby("basis"):

@@ -53,6 +53,7 @@ def test_every_config_composes_and_instantiates(group, option, request):
         assert callable(build(cfg, group))
 
 
+@pytest.mark.slow
 def test_experiments_compose_and_build(shared_data):
     experiments = sorted(p.stem for p in (REPO_ROOT / "experiments").glob("*.yaml"))
     assert experiments, "no experiment configs"
@@ -134,7 +135,10 @@ NO_LANDMARKS = ["faust_5k", "tosca_iso_5k", "scape", "shrec07", "faust_registrat
 def test_datasets_without_landmarks_start_from_descriptors_without_landmarks(dataset):
     cfg = compose_with([f"dataset={dataset}"])
     assert cfg.init._target_.endswith("DescriptorInit") and cfg.init.landmarks is False
-    assert compose_with([f"dataset={dataset}", "init=landmarks"]).init._target_.endswith("LandmarkInit")  # user wins
+
+
+def test_the_command_line_initializer_wins_over_the_datasets():
+    assert compose_with(["dataset=faust_5k", "init=landmarks"]).init._target_.endswith("LandmarkInit")
     assert compose_with([]).init._target_.endswith("LandmarkInit")  # synthetic has landmarks
 
 

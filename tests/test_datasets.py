@@ -89,6 +89,7 @@ def test_caricature(shared_data):
     assert abs(hands[0, 0] + hands[1, 0]) < 0.02 and abs(hands[0, 1] - hands[1, 1]) < 0.02
 
 
+@pytest.mark.slow
 def test_cat_lion(shared_data):
     ds = CatLionDataset(shared_data / "cat_lion")
     ds.validate()
@@ -108,6 +109,7 @@ def test_cat_lion(shared_data):
     assert len(swapped.ground_truth) == 55 and "lion2cat" in swapped.extra_ground_truths
 
 
+@pytest.mark.slow
 def test_scape(shared_data, rng):
     ds = SCAPEDataset(shared_data / "scape")
     assert len(ds.pair_names()) == 20 and ds.pair_names()[0] == "mesh000__mesh052"

@@ -42,6 +42,7 @@ def test_vector_basis_is_mbar_orthonormal(vector_basis):
     np.testing.assert_allclose(vector_basis.gram(), np.eye(vector_basis.k), atol=1e-9)
 
 
+@pytest.mark.slow
 def test_eigenvalues_are_the_smallest_non_rigid_ones(shape, vector_basis):
     """Against a dense solve: no eigenvalue (nor a copy of a repeated one) is skipped, the 6 rigid ones are dropped."""
     h = shell_hessian(shape.vertices, shape.faces, bending_weight=1e-4).toarray()
@@ -141,6 +142,7 @@ def test_cache_round_trip_keeps_kind_and_arrays(shape, tmp_path):
     assert cache.key(builder, shape) != cache.key(ElasticBasis(k=8, vector=True), shape)
 
 
+@pytest.mark.slow
 def test_faust_shape_basis_drops_exactly_six_rigid_modes(shared_data):
     mesh = load_mesh(shared_data / "faust_5k" / "vtx_5k" / "tr_reg_000.off")
     basis = ElasticBasis(k=40, vector=True).compute(mesh)
@@ -155,6 +157,7 @@ def test_faust_shape_basis_drops_exactly_six_rigid_modes(shared_data):
     assert check_gram_rank(projected).full_rank
 
 
+@pytest.mark.slow
 def test_bases_benchmark_runs_on_the_small_mesh(capsys):
     from elastic_bench.bench import bases
 

@@ -97,6 +97,7 @@ def faust_pair(shared_data):
     return target, gt, sym_gt
 
 
+@pytest.mark.slow
 def test_symmetric_score_is_never_worse(faust_pair, rng):
     target, gt, sym_gt = faust_pair
     n_source = gt.source_points.max() + 1

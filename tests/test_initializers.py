@@ -122,6 +122,7 @@ def test_noisy_ground_truth(faust):
         init.NoisyGroundTruth(sigma=-1.0)
 
 
+@pytest.mark.slow
 def test_descriptor_init(faust):
     """pyFM's descriptor pipeline on our LB eigenpairs: the map is good, and it is the vertex map of
     the returned functional map in our basis (pyFM's own conversion agrees)."""

@@ -136,6 +136,7 @@ def test_edges_and_flaps():
 
 
 @pytest.mark.realdata
+@pytest.mark.slow
 def test_every_shared_mesh_loads(shared_data):
     paths = sorted(p for p in shared_data.rglob("*") if p.suffix in (".off", ".obj"))
     assert len(paths) > 200

@@ -128,6 +128,7 @@ def test_colours_are_stable_per_label_and_follow_the_method_family(rng):
     assert method_color("elastic") != method_color("LB") != method_color("pyFM")
 
 
+@pytest.mark.slow
 def test_colours_do_not_depend_on_the_process_hash_seed():
     labels = ["elastic k=100", "some new method", "LB variant 3"]
     code = f"from elastic_bench.plots import method_color; print([method_color(l) for l in {labels!r}])"

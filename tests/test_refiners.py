@@ -45,12 +45,14 @@ def lb_start(faust):
     return DirectConversion(10)(Correspondence(faust["gt"]), *faust["bases"]["lb"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["lb", "elastic"])
 def test_ground_truth_error_falls_with_k(faust, kind):
     errors = [faust["error"](DirectConversion(k)(Correspondence(faust["gt"]), *faust["bases"][kind]).p2p) for k in (10, 40, 150)]
     assert errors[0] > errors[1] > errors[2]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("regularized", [True, False])
 def test_explicit_and_fast_conversions_agree_on_real_pair(faust, regularized):
     """Same functional map and the same vertex map, except where two targets tie to rounding."""
@@ -67,6 +69,7 @@ def test_explicit_and_fast_conversions_agree_on_real_pair(faust, regularized):
         np.testing.assert_allclose(gap[0], gap[1], rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_explicit_and_fast_zoomout_agree_on_real_pair(faust):
     """Whole ZoomOut runs: identical maps barring rounding ties (which may propagate a little)."""
     b1, b2 = faust["bases"]["elastic"]
@@ -76,6 +79,7 @@ def test_explicit_and_fast_zoomout_agree_on_real_pair(faust):
     assert np.mean(fast.p2p == explicit.p2p) >= 0.999
 
 
+@pytest.mark.slow
 def test_lb_zoomout_equals_pyfm_zoomout_refine(faust, lb_start):
     b1, b2 = faust["bases"]["lb"]
     ours = ZoomOut(10, 60, step=5)(lb_start, b1, b2)
@@ -85,6 +89,7 @@ def test_lb_zoomout_equals_pyfm_zoomout_refine(faust, lb_start):
     assert faust["error"](ours.p2p) < 0.8 * faust["error"](lb_start.p2p)
 
 
+@pytest.mark.slow
 def test_regularized_upsampling_matches_direct_reconstruction(faust):
     """Paper Fig. 10 (elastic basis): from the ground truth at k = 10, regularized upsampling to 150
     ends close to the direct reconstruction at 150, while the unregularized (adjoint-based) conversion
@@ -99,6 +104,7 @@ def test_regularized_upsampling_matches_direct_reconstruction(faust):
     assert unregularized > 2.0 * regularized
 
 
+@pytest.mark.slow
 def test_zoomout_starts_from_a_matching_fmap_and_records_history(faust):
     b1, b2 = faust["bases"]["elastic"]
     gt = faust["gt"]
@@ -118,6 +124,7 @@ def test_schedule_ends_at_k_max():
     assert ZoomOut(10, 10).schedule() == []
 
 
+@pytest.mark.slow
 def test_bad_refiner_inputs(faust):
     b1, b2 = faust["bases"]["lb"]
     e1, e2 = faust["bases"]["elastic"]

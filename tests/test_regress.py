@@ -1,6 +1,7 @@
 """Regression check of error-versus-k ablations and the committed suite."""
 
 import pandas as pd
+import pytest
 
 from elastic_bench.regress import BASELINES, compare_error_vs_k, load_suite
 
@@ -21,6 +22,7 @@ def test_error_vs_k_rise_is_a_regression(tmp_path):
     assert (compare_error_vs_k(baseline, baseline)["verdict"] == "ok").all()
 
 
+@pytest.mark.slow
 def test_every_suite_member_has_its_baseline_files():
     suite = load_suite()
     assert {"synthetic", "fig5_caricature", "fig10_regularization"} <= set(suite)

@@ -13,6 +13,8 @@ import yaml
 
 from elastic_bench.regress import Tolerances, compare
 
+pytestmark = pytest.mark.slow  # every test runs the app in a subprocess (7-45 s each)
+
 SMALL = [
     "dataset.n_pairs=2", "dataset.source_vertices=300", "dataset.target_vertices=400",
     "refiner.k_max=20", "bases.lb.k=20", "bases.elastic.k=20",
@@ -58,6 +60,7 @@ def test_run_writes_every_output_with_sensible_numbers(default_run):
     stored = np.load(out / "pairs" / "lb" / f"{results['pair'].iloc[0]}.npz")
     assert stored["p2p"].dtype.kind == "i" and stored["errors"].size == results["n_points"].iloc[0]
     assert "synthetic" in proc.stdout and "| lb" in proc.stdout  # the printed summary
+    assert "pair01: elastic basis, k=20" in proc.stderr and "pair01: method lb_then_elastic" in proc.stderr  # stages
     assert (out / "cumulative.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     umask = os.umask(0)
     os.umask(umask)
@@ -269,3 +272,40 @@ def test_sigint_writes_results_for_the_finished_pairs_and_says_how_to_resume(tmp
     resumed = run_app(*args, cwd=tmp_path)
     assert f"{len(done)} of 8 pairs already done" in resumed.stdout + resumed.stderr
     assert len(pd.read_csv(out / "results.csv")) == 8
+
+
+def readme_running_commands() -> list[list[str]]:
+    """The ``elastic-bench`` lines of the README's Running section, as override lists (comments dropped)."""
+    from elastic_bench.paths import REPO_ROOT
+
+    text = (REPO_ROOT / "README.md").read_text()
+    section = text[text.index("## Running"):text.index("## Sweeps")]
+    block = section[section.index("```bash") + 7:section.index("```", section.index("```bash") + 7)]
+    lines = [line.split("#", 1)[0].split() for line in block.splitlines()]
+    return [words[1:] for words in lines if words and words[0] == "elastic-bench"]
+
+
+def test_every_readme_running_command_passes_the_checks_before_work(shared_data, tmp_path):
+    """Each command composes and builds everything the run checks before work (landmarks, k, types),
+    the point where the README's FAUST example used to fail on every pair after 80 s of bases."""
+    from hydra import compose, initialize_config_dir
+
+    from elastic_bench.paths import REPO_ROOT
+    from elastic_bench.runner import Run
+
+    commands = readme_running_commands()
+    assert len(commands) >= 5 and ["dataset=faust_5k", "pairs=3"] in commands
+    for overrides in commands:
+        with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+            cfg = compose("config", overrides=overrides)
+        run = Run(cfg, tmp_path / "_".join(overrides or ["default"]))
+        assert run.pairs and run.methods, overrides
+
+
+def test_the_readme_faust_example_runs(shared_data, tmp_path):
+    """``elastic-bench dataset=faust_5k pairs=N`` end to end, at a small k (the default k = 100 takes minutes)."""
+    out = tmp_path / "o"
+    run_app("dataset=faust_5k", "pairs=1", "method=lb", "refiner.k_max=30", f"hydra.run.dir={out}", cwd=tmp_path)
+    results = pd.read_csv(out / "results.csv")
+    assert list(results["method"]) == ["lb"] and results["init"].item() == "DescriptorInit"
+    assert results["mean_error"].item() < 0.3

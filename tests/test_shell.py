@@ -101,6 +101,7 @@ def mesh(request):
     return MESHES[request.param]()
 
 
+@pytest.mark.slow
 def test_membrane_hessian_matches_finite_differences(mesh):
     mu, lam = 0.7, 1.9  # distinct so that a swapped or mis-scaled Lame term shows
     expected = fd_hessian(ShellEnergy(mesh.vertices, mesh.faces, 0.0, mu, lam))
@@ -108,12 +109,14 @@ def test_membrane_hessian_matches_finite_differences(mesh):
     np.testing.assert_allclose(actual, expected, atol=1e-6 * np.abs(expected).max())
 
 
+@pytest.mark.slow
 def test_bending_hessian_matches_finite_differences(mesh):
     expected = fd_hessian(ShellEnergy(mesh.vertices, mesh.faces, 1.0, mu=0.0, lam=0.0))
     actual = shell_hessian(mesh.vertices, mesh.faces, bending_weight=1.0, mu=0.0, lam=0.0).toarray()
     np.testing.assert_allclose(actual, expected, atol=1e-6 * np.abs(expected).max())
 
 
+@pytest.mark.slow
 def test_full_hessian_matches_finite_differences(mesh):
     expected = fd_hessian(ShellEnergy(mesh.vertices, mesh.faces, 0.05))
     actual = shell_hessian(mesh.vertices, mesh.faces, bending_weight=0.05).toarray()
