@@ -3,7 +3,6 @@
 defaults:
   - run_schema
   - _self_
-  - dataset: synthetic
   - basis@bases.lb: lb
   - basis@bases.elastic: elastic
   - init: landmarks
@@ -11,6 +10,7 @@ defaults:
   - method: [elastic_vs_lb, lb_then_elastic]   # LB and elastic ZoomOut, and LB-then-elastic
   - eval: default
   - geodesics: heat   # mounted at eval.geodesics; the judge: heat (intrinsic Delaunay), exact, dijkstra, ...
+  - dataset: synthetic   # after init: a dataset config may choose the initializer that suits it
   - experiments: null    # last: an experiment file overrides everything above
 
 name: default            # names the output folder: outputs/<name>/<overrides>

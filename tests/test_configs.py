@@ -54,6 +54,7 @@ def test_every_config_composes_and_instantiates(group, option, request):
         assert callable(build(cfg, group))
 
 
+@pytest.mark.slow
 def test_experiments_compose_and_build(shared_data):
     experiments = sorted(p.stem for p in (REPO_ROOT / "experiments").glob("*.yaml"))
     assert experiments, "no experiment configs"
@@ -85,9 +86,30 @@ def test_data_root_follows_the_environment(monkeypatch, tmp_path):
     assert Path(compose_with([]).data_root) == tmp_path.resolve()
 
 
+def test_empty_data_setting_means_the_default_not_the_cwd(monkeypatch, tmp_path):
+    from elastic_bench.paths import REPO_ROOT, cache_root, data_root
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("ELASTIC_BENCH_DATA", "")
+    monkeypatch.setenv("ELASTIC_BENCH_CACHE", "")
+    assert data_root() == (REPO_ROOT.parent / "shared" / "data").resolve() != tmp_path
+    assert cache_root() == (Path.home() / ".cache" / "elastic_bench").resolve()
+
+
+def test_auto_threads_respect_omp_num_threads(monkeypatch):
+    from elastic_bench.config import blas_threads
+
+    monkeypatch.setattr("os.cpu_count", lambda: 8)
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")
+    assert blas_threads("auto") == 2 and blas_threads("auto", parallel_jobs=2) == 1
+    monkeypatch.setenv("OMP_NUM_THREADS", "many")  # not a count: ignored
+    assert blas_threads("auto") == 8
+
+
 def test_blas_threads_split_among_parallel_jobs(monkeypatch):
     from elastic_bench.config import blas_threads
 
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
     monkeypatch.setattr("os.cpu_count", lambda: 8)
     assert blas_threads("auto") == 8 and blas_threads("auto", parallel_jobs=4) == 2
     assert blas_threads("auto", parallel_jobs=16) == 1 and blas_threads("auto", 1, cpus_per_task=3) == 3
@@ -105,3 +127,54 @@ def test_launcher_configs_compose(launcher, target):
         assert cfg.hydra.launcher.cpus_per_task == 4 and "submitit" in cfg.hydra.launcher.submitit_folder
     else:
         assert cfg.hydra.launcher.n_jobs == 2
+
+
+NO_LANDMARKS = ["faust_5k", "tosca_iso_5k", "scape", "shrec07", "faust_registrations"]
+
+
+@pytest.mark.parametrize("dataset", NO_LANDMARKS)
+def test_datasets_without_landmarks_start_from_descriptors_without_landmarks(dataset):
+    cfg = compose_with([f"dataset={dataset}"])
+    assert cfg.init._target_.endswith("DescriptorInit") and cfg.init.landmarks is False
+
+
+def test_the_command_line_initializer_wins_over_the_datasets():
+    assert compose_with(["dataset=faust_5k", "init=landmarks"]).init._target_.endswith("LandmarkInit")
+    assert compose_with([]).init._target_.endswith("LandmarkInit")  # synthetic has landmarks
+
+
+def test_experiments_keep_their_own_initializer():
+    assert compose_with(["experiments=fig9_vector_vs_projected"]).init._target_.endswith("GroundTruthProjection")
+    assert compose_with(["experiments=fig5_caricature"]).init._target_.endswith("LandmarkInit")
+
+
+@pytest.mark.parametrize("override, message", [
+    ("refiner.k_max=abc", "'refiner.k_max' must be an integer, got 'abc'"),
+    ("refiner.k_max=50.5", "'refiner.k_max' must be an integer, got 50.5"),
+    ("refiner.regularized=3", "'refiner.regularized' must be a boolean"),
+    ("bases.elastic.bending_weight=abc", "'bases.elastic.bending_weight' must be a number"),
+    ("bases.elastic.bending_weight=-1", "bending_weight >= 0"),
+    ("init.k=0", "k must be positive"),
+])
+def test_parameter_types_and_ranges_fail_when_built(override, message):
+    from elastic_bench.runner import check_config_keys
+
+    cfg = compose_with([override])
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(")):
+        check_config_keys(cfg)
+        build_methods(cfg)
+        build(cfg, "bases.elastic")
+
+
+def test_added_keys_are_unknown():
+    from elastic_bench.config import unknown_keys
+
+    assert unknown_keys(compose_with(["+foo=1", "+eval.bar=2", "+cache.baz=3"])) == ["eval.bar", "cache.baz", "foo"]
+    assert unknown_keys(compose_with([])) == []
+
+
+def test_the_synthetic_default_uses_the_non_isometric_bending_weight_and_fig2_keeps_its_own():
+    assert compose_with([]).bases.elastic.bending_weight == pytest.approx(1e-5)
+    assert compose_with(["bases.elastic.bending_weight=1e-3"]).bases.elastic.bending_weight == pytest.approx(1e-3)
+    assert compose_with(["experiments=fig2_creases"]).bases.elastic.bending_weight == pytest.approx(1e-4)
+    assert compose_with(["dataset=faust_5k"]).bases.elastic.bending_weight == pytest.approx(1e-4)

@@ -42,6 +42,7 @@ def test_vector_basis_is_mbar_orthonormal(vector_basis):
     np.testing.assert_allclose(vector_basis.gram(), np.eye(vector_basis.k), atol=1e-9)
 
 
+@pytest.mark.slow
 def test_eigenvalues_are_the_smallest_non_rigid_ones(shape, vector_basis):
     """Against a dense solve: no eigenvalue (nor a copy of a repeated one) is skipped, the 6 rigid ones are dropped."""
     h = shell_hessian(shape.vertices, shape.faces, bending_weight=1e-4).toarray()
@@ -103,11 +104,20 @@ def test_degenerate_kernel_is_detected_after_the_solve():
 
 
 @pytest.mark.parametrize(
-    "builder, message",
-    [(ElasticBasis(k=0), "k must be positive"), (ElasticBasis(k=10_000), "dofs"), (ElasticBasis(shift=0.0), "negative")],
+    "params, message",
+    [({"k": 0}, "k must be positive"), ({"shift": 0.0}, "negative"), ({"bending_weight": -1.0}, "bending_weight >= 0"),
+     ({"mass": "lumpy"}, "mass must be one of")],
 )
-def test_bad_parameters_raise(shape, builder, message):
+def test_bad_parameters_raise_when_the_builder_is_made(params, message):
     with pytest.raises(BasisError, match=message):
+        ElasticBasis(**params)  # before any mesh is seen
+
+
+@pytest.mark.parametrize("vector", [False, True])
+def test_more_modes_than_the_mesh_allows_raise(shape, vector):
+    builder = ElasticBasis(k=10_000, vector=vector)
+    assert builder.max_k(shape.n_vertices) == (3 * shape.n_vertices - 7 if vector else shape.n_vertices - 1)
+    with pytest.raises(BasisError, match="dofs"):
         builder.compute(shape)
 
 
@@ -132,6 +142,7 @@ def test_cache_round_trip_keeps_kind_and_arrays(shape, tmp_path):
     assert cache.key(builder, shape) != cache.key(ElasticBasis(k=8, vector=True), shape)
 
 
+@pytest.mark.slow
 def test_faust_shape_basis_drops_exactly_six_rigid_modes(shared_data):
     mesh = load_mesh(shared_data / "faust_5k" / "vtx_5k" / "tr_reg_000.off")
     basis = ElasticBasis(k=40, vector=True).compute(mesh)
@@ -146,6 +157,7 @@ def test_faust_shape_basis_drops_exactly_six_rigid_modes(shared_data):
     assert check_gram_rank(projected).full_rank
 
 
+@pytest.mark.slow
 def test_bases_benchmark_runs_on_the_small_mesh(capsys):
     from elastic_bench.bench import bases
 
