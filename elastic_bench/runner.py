@@ -174,6 +174,7 @@ class Run:
     def run_pair(self, pair_name: str, methods, failures: list[dict]) -> None:
         self.stage(f"{pair_name}: loading")
         pair = self.dataset.load_pair(pair_name)
+        self.stage(f"{pair_name}: judge self-check against exact geodesics")
         deviation = self.self_check(self.geodesics, pair.target, self.cache.subfolder("geodesic_checks"))
         start = time.perf_counter()
         bases = {}
