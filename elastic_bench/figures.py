@@ -3,7 +3,13 @@
 Runs the experiment with ``elastic-bench`` (``--quick``: with the experiment's ``figure.quick``
 overrides, as CI does), then publishes its tables, curves and figures to ``results/NAME/`` (quick runs
 stay in ``outputs/figures/NAME_quick/``) together with normal-transfer pictures of the pairs named in
-``figure.render`` and a ``summary.md`` with the paper's claim and the wall time on this machine."""
+``figure.render`` and a ``README.md`` with the paper's claim, the command and the wall time on this machine.
+
+Optional ``figure`` settings: ``notes`` (lines for the README: protocol choices, subsets);
+``groups: true`` (one summary table per group of pairs, as the dataset's ``pair_group(name)`` says,
+e.g. SHREC'07 classes; also ``groups.csv``); ``render.median_pair: true`` (also picture the median
+pair of each group, see :func:`median_pair`); ``render.reference: false`` (no ground-truth column in
+the pictures, for sparse ground truth whose pulled-back picture would be a patchwork of a few points)."""
 
 from __future__ import annotations
 
@@ -23,6 +29,7 @@ from elastic_bench.bases.cache import write_atomically
 from elastic_bench.config import build
 from elastic_bench.paths import REPO_ROOT
 from elastic_bench.render import render_comparison
+from elastic_bench.results import summary_table, write_csv
 from elastic_bench.store import RunStore, safe_name
 
 EXPERIMENTS = REPO_ROOT / "experiments"
@@ -54,27 +61,76 @@ def run_experiment(name: str, overrides: list[str], run_dir: Path) -> float:
     return time.perf_counter() - start
 
 
-def render_pictures(cfg: DictConfig, run_dir: Path, out_dir: Path) -> list[Path]:
-    """Normal-transfer pictures: the target by its normals, the source through the ground truth and
-    through each method's map."""
+def pair_groups(cfg: DictConfig, pairs, dataset=None) -> dict[str, list[str]]:
+    """``figure.groups``: the run's pairs by the dataset's ``pair_group(name)``, in order of first
+    appearance; ``{}`` when the figure has no groups."""
+    if not (cfg.figure and cfg.figure.get("groups")):
+        return {}
+    dataset = dataset if dataset is not None else build(cfg, "dataset")
+    if not hasattr(dataset, "pair_group"):
+        raise ValueError(f"figure.groups: dataset {getattr(dataset, 'name', dataset)!r} has no pair_group(name) to group its pairs by")
+    groups: dict[str, list[str]] = {}
+    for pair in dict.fromkeys(pairs):
+        groups.setdefault(dataset.pair_group(pair), []).append(pair)
+    return groups
+
+
+def median_pair(results: pd.DataFrame, pairs=None) -> str:
+    """The pair whose mean error, averaged over the methods, is the median among ``pairs`` (default:
+    all): the lower of the two middle pairs for an even count, ties broken by pair name. Averaging over
+    the methods favours none of them."""
+    rows = results if pairs is None else results[results["pair"].isin(list(pairs))]
+    if rows.empty:
+        raise ValueError("median_pair: no results for the given pairs")
+    score = rows.groupby("pair")["mean_error"].mean().reset_index().sort_values(["mean_error", "pair"], kind="stable")
+    return str(score["pair"].iloc[(len(score) - 1) // 2])
+
+
+def group_tables(results: pd.DataFrame, groups: dict[str, list[str]]) -> pd.DataFrame:
+    """:func:`elastic_bench.results.summary_table` of each group's pairs, with a ``group`` column first."""
+    frames = []
+    for group, pairs in groups.items():
+        rows = results[results["pair"].isin(pairs)]
+        if not rows.empty:
+            frames.append(summary_table(rows).assign(group=group))
+    if not frames:
+        return pd.DataFrame()
+    table = pd.concat(frames, ignore_index=True)
+    return table[["group", *[c for c in table.columns if c != "group"]]]
+
+
+def render_pictures(cfg: DictConfig, run_dir: Path, out_dir: Path) -> list[tuple[Path, str]]:
+    """Normal-transfer pictures: the target by its normals, the source through the ground truth (unless
+    ``render.reference`` is false) and through each method's map. Returns (path, caption) pairs."""
     settings = cfg.figure.get("render") if cfg.figure else None
     if not settings:
         return []
     dataset = build(cfg, "dataset")
     store = RunStore(run_dir)
+    wanted = {str(p): "" for p in settings.get("pairs", [])}  # pair -> caption (median pairs only)
+    if settings.get("median_pair") and (run_dir / "results.csv").exists():
+        results = pd.read_csv(run_dir / "results.csv")
+        groups = pair_groups(cfg, results["pair"], dataset) or {"": list(results["pair"].unique())}
+        for group, pairs in groups.items():
+            pair = median_pair(results, pairs)
+            label = f"median pair{' of ' + group if group else ''} ({len(pairs)} pairs)"
+            wanted[pair] = f"{wanted[pair]}; {label}" if wanted.get(pair) else label
     written = []
-    for pair_name in settings.pairs:
+    for pair_name, caption in wanted.items():
         methods = [m for m in cfg.methods if store.path(m, pair_name).exists()]
         if not methods:
             continue
         pair = dataset.load_pair(pair_name)
-        # The ground truth pulled back is the reference the methods' pictures should look like.
-        maps = {"ground truth": pair.ground_truth.vertex_map(pair.source)}
+        maps = {}
+        if settings.get("reference", True):
+            # The ground truth pulled back is the reference the methods' pictures should look like.
+            maps["ground truth"] = pair.ground_truth.vertex_map(pair.source)
         maps |= {m: store.load(m, pair_name)["p2p"] for m in methods}
         views = [tuple(v) for v in settings.get("views", [[0, 0]])]
         path = out_dir / f"normals_{safe_name(pair_name)}.png"
-        render_comparison(pair.target, pair.source, maps, path, views=views, up=settings.get("up", "z"), title=pair_name)
-        written.append(path)
+        title = f"{pair_name}: {caption}" if caption else pair_name
+        render_comparison(pair.target, pair.source, maps, path, views=views, up=settings.get("up", "z"), title=title)
+        written.append((path, caption))
     return written
 
 
@@ -96,6 +152,17 @@ def publish(cfg: DictConfig, run_dir: Path, out_dir: Path, wall_seconds: float, 
             shutil.copy2(run_dir / file, out_dir / file)
     pictures = render_pictures(cfg, run_dir, out_dir)
     claim = cfg.figure.get("claim", "") if cfg.figure else ""
+    notes = list(cfg.figure.get("notes", None) or []) if cfg.figure else []
+    group_lines = []
+    if (run_dir / "results.csv").exists():
+        results = pd.read_csv(run_dir / "results.csv")
+        groups = pair_groups(cfg, results["pair"])
+        table = group_tables(results, groups)
+        if not table.empty:
+            write_csv(table, out_dir / "groups.csv")
+            for group, rows in table.groupby("group", sort=False):
+                group_lines += [f"## {group}: {len(groups[group])} pairs", "",
+                                rows.drop(columns="group").to_markdown(index=False, floatfmt=".4f"), ""]
     lines = [
         f"# {cfg.name}",
         "",
@@ -105,10 +172,15 @@ def publish(cfg: DictConfig, run_dir: Path, out_dir: Path, wall_seconds: float, 
         f"Wall time of this invocation: {wall_seconds:.0f} s on this machine (finished pairs of an earlier run "
         f"are skipped){compute_time(run_dir)}.",
         "",
+        *[f"- {note}" for note in notes],
+        "" if notes else None,
         (run_dir / "summary.md").read_text() if (run_dir / "summary.md").exists() else "",
-        *[f"![{p.stem}]({p.name})" for p in [*pictures, out_dir / "error_vs_k.png"] if p.exists()],
+        *group_lines,
+        *[f"![{p.stem}]({p.name})" + (f"\n\n{p.stem.removeprefix('normals_')}: {caption}\n" if caption else "")
+          for p, caption in pictures],
+        *([f"![error_vs_k](error_vs_k.png)"] if (out_dir / "error_vs_k.png").exists() else []),
     ]
-    text = "\n".join(lines) + "\n"
+    text = "\n".join(line for line in lines if line is not None) + "\n"
     write_atomically(out_dir / "README.md", lambda fh: fh.write(text.encode()))
     return out_dir
 

@@ -142,21 +142,39 @@ def vertex_map_from_fmap(
     return nearest_neighbors(*vertex_map_embeddings(fmap, basis1, basis2, regularized), backend=backend)
 
 
-def landmark_fmap(landmarks: np.ndarray, basis1: Basis, basis2: Basis, k: int) -> np.ndarray:
+LANDMARK_ALIGNMENTS = ("values", "deltas")
+
+
+def landmark_fmap(landmarks: np.ndarray, basis1: Basis, basis2: Basis, k: int, align: str = "values") -> np.ndarray:
     """C12 (k, k) aligning the first k basis functions at landmark pairs (Eq. 15).
 
-    ``landmarks`` is (L, 2): (source vertex, target vertex). Minimizes
-    ||sqrt(M1k) (C12 G^T - F^T)||_F with F = Phi1[source landmarks], G = Phi2[target landmarks] (a vertex
-    contributes its c x k block), by least squares on the Kronecker system (minimum-norm solution when
-    there are fewer than k landmark values). The weighting does not change the solution when G has full
-    column rank; it selects among the solutions otherwise. sqrt(M1k) = I for orthonormal bases.
+    ``landmarks`` is (L, 2): (source vertex, target vertex). With F = Phi1[source landmarks] and
+    G = Phi2[target landmarks] (a vertex contributes its c x k block), ``align`` chooses what is aligned:
+
+    - ``"values"`` (Eq. 15 as printed, and the authors' code): minimizes ||sqrt(M1k) (C12 G^T - F^T)||_F.
+    - ``"deltas"``: minimizes ||sqrt(M1k) (C12 M2k^{-1} G^T - M1k^{-1} F^T)||_F, i.e. C12 maps each
+      target landmark's delta function, as the basis represents it, onto its source partner's. These are
+      the two sides that the regularized vertex map (Eq. 13) compares, so when the equations can hold
+      exactly (L c <= k) the vertex map of C12 sends every source landmark to its partner (or to a vertex
+      the first k functions cannot tell from it).
+
+    Both are least squares on the Kronecker system (minimum-norm solution when there are fewer than k
+    landmark values); they coincide for orthonormal bases (M_k = I). The weighting does not change the
+    solution when G has full column rank; it selects among the solutions otherwise. sqrt(M1k) = I for
+    orthonormal bases.
     """
+    if align not in LANDMARK_ALIGNMENTS:
+        raise ValueError(f"landmark_fmap: align must be one of {LANDMARK_ALIGNMENTS}, got {align!r}")
     for label, basis in (("source", basis1), ("target", basis2)):
         if k > basis.k:
             raise BasisError(f"k={k} exceeds the {basis.k} functions of the {label} {basis.kind} basis")
     f = basis1.functions[landmarks[:, 0], :, :k].reshape(-1, k)
     g = basis2.functions[landmarks[:, 1], :, :k].reshape(-1, k)
-    sqrt1 = _sym_sqrt(basis1.gram(k))
+    gram1 = basis1.gram(k)
+    if align == "deltas":  # rows of F M1k^{-1} and G M2k^{-1} (the reduced masses are symmetric)
+        f = np.linalg.solve(gram1, f.T).T
+        g = np.linalg.solve(basis2.gram(k), g.T).T
+    sqrt1 = _sym_sqrt(gram1)
     # vec(S C G^T) = (G kron S) vec(C), column-major vec.
     solution = np.linalg.lstsq(np.kron(g, sqrt1), (sqrt1 @ f.T).ravel(order="F"), rcond=None)[0]
     return solution.reshape(k, k, order="F")

@@ -13,9 +13,10 @@ from elastic_bench.datasets import (
     SHREC07Dataset,
 )
 from elastic_bench.datasets.base import check_range, read_indices, symmetry_permutation, vertex_count
-from elastic_bench.evaluate import point_errors
+from elastic_bench.evaluate import point_errors, symmetric_aware
 from elastic_bench.geodesics import HeatGeodesics, pair_distances
 from elastic_bench.ground_truth import GroundTruthError
+from elastic_bench.mesh import load_mesh
 from tests.meshes import icosphere
 
 
@@ -134,6 +135,61 @@ def test_faust_registrations(shared_data):
     ds.validate()
     pair = ds.load_pair("tr_reg_000__tr_reg_004")
     np.testing.assert_array_equal(pair.ground_truth.target_points, np.arange(6890))
+
+
+def test_shrec07_plane_bird(shared_data):
+    """The shared Plane and Bird classes read as they are: 0-based feature ids, the benchmark's feature
+    names, symmetric pairs swapped in the symmetric ground truth, which gives the symmetry-aware score."""
+    root = shared_data / "shrec07_plane_bird"
+    ds = SHREC07Dataset(root)
+    names = ds.pair_names()
+    assert len(names) == 2 * 190 and names[0] == "61__62" and names[-1] == "259__260"
+    assert {ds.pair_group(n) for n in names} == {"plane", "bird"} and ds.pair_group("241__260") == "bird"
+    ds.validate()
+    # 0-based: the coordinates on each .vts row are those of that vertex of the raw file (and not of its neighbours)
+    for shape in ("61", "75", "241", "257"):
+        rows = np.loadtxt(root / "Corrs" / f"{shape}.vts")
+        raw = load_mesh(root / "Meshes" / f"{shape}.off", normalize=False, validate=False)
+        ids = rows[:, 0].astype(np.int64)
+        np.testing.assert_allclose(raw.vertices[ids], rows[:, 1:], atol=1e-5)
+        assert np.linalg.norm(raw.vertices[np.minimum(ids + 1, raw.n_vertices - 1)] - rows[:, 1:], axis=1).max() > 0.1
+    assert ds.feature_names(4)[7] == "tip of rudder" and ds.feature_names(13)[5] == "end of the bird"
+    plane, bird = ds.load_pair("61__62"), ds.load_pair("241__242")
+    assert plane.source.n_vertices == 5400 and len(plane.ground_truth) == 11 and len(bird.ground_truth) == 12
+    # (birds are posed, wings at different angles: a looser mirror check)
+    for pair, swapped, fixed, tol in ((plane, [(1, 2), (5, 6), (9, 10)], [0, 3, 4, 7, 8], 0.05),
+                                      (bird, [(1, 9), (2, 8), (3, 7), (4, 6)], [0, 5, 10, 11], 0.25)):
+        gt, sym = pair.ground_truth.target_points, pair.symmetric_ground_truth.target_points
+        np.testing.assert_array_equal(pair.symmetric_ground_truth.source_points, pair.ground_truth.source_points)
+        for a, b in swapped:
+            assert sym[a] == gt[b] and sym[b] == gt[a]
+        np.testing.assert_array_equal(sym[fixed], gt[fixed])
+        # the swapped features are mirror images: about equally far from a feature on the symmetry plane
+        x = pair.target.vertices[gt]
+        for a, b in swapped:
+            da, db = np.linalg.norm(x[a] - x[fixed[0]]), np.linalg.norm(x[b] - x[fixed[0]])
+            assert abs(da - db) < tol * max(da, db)
+    # a map that sends each feature to its mirror image is wrong by the ground truth and right up to symmetry
+    mirrored = plane.symmetric_ground_truth.vertex_map(plane.source)
+    direct = point_errors(mirrored, plane.target, plane.ground_truth, HeatGeodesics())
+    symmetric = point_errors(mirrored, plane.target, plane.symmetric_ground_truth, HeatGeodesics())
+    assert direct.mean() > 0.1 and direct[[0, 3, 4, 7, 8]].max() < 1e-9
+    np.testing.assert_allclose(symmetric_aware(direct, symmetric), 0, atol=1e-9)
+
+
+def test_shrec07_landmarks_and_held_out_features(shared_data):
+    root = shared_data / "shrec07_plane_bird"
+    ds = SHREC07Dataset(root, classes=[4, 13], landmarks={4: [0, 1, 2, 7, 8]})
+    plane, bird = ds.load_pair("61__62"), ds.load_pair("241__242")
+    np.testing.assert_array_equal(plane.landmarks[:, 0], plane.ground_truth.source_points[[0, 1, 2, 7, 8]])
+    np.testing.assert_array_equal(plane.landmarks[:, 1], plane.ground_truth.target_points[[0, 1, 2, 7, 8]])
+    held_out = plane.extra_ground_truths["held_out"]
+    np.testing.assert_array_equal(held_out.target_points, plane.ground_truth.target_points[[3, 4, 5, 6, 9, 10]])
+    assert bird.landmarks is None and not bird.extra_ground_truths  # no landmarks asked for class 13
+    with pytest.raises(DatasetError, match="landmark feature 11 asked for"):
+        SHREC07Dataset(root, classes=[4], landmarks={4: [0, 11]}).validate(["61__62"])
+    with pytest.raises(DatasetError, match="distinct feature numbers"):
+        SHREC07Dataset(root, landmarks={4: [0, 0]})
 
 
 def test_missing_root_names_path_and_setting(tmp_path):

@@ -157,6 +157,27 @@ def test_landmark_fmap(bases, rng):
         fm.landmark_fmap(lm, b1, b1, 99)
 
 
+def test_landmark_fmap_aligning_deltas_maps_landmarks_to_their_partners(bases, lb_pair, rng):
+    """align="deltas": with k landmark values (exactly determined) C12 M2k^{-1} G^T = M1k^{-1} F^T holds,
+    so the regularized vertex map (Eq. 13) sends each source landmark to its partner, in every basis;
+    aligning the raw values (Eq. 15 as printed) does so only in orthonormal bases."""
+    b1, b2 = bases
+    k = 12
+    count = k // b1.n_channels
+    landmarks = np.stack([rng.choice(b1.n_vertices, count, replace=False), rng.choice(b2.n_vertices, count, replace=False)], 1)
+    c = fm.landmark_fmap(landmarks, b1, b2, k, align="deltas")
+    f = b1.functions[landmarks[:, 0], :, :k].reshape(-1, k)
+    g = b2.functions[landmarks[:, 1], :, :k].reshape(-1, k)
+    np.testing.assert_allclose(c @ np.linalg.solve(b2.gram(k), g.T), np.linalg.solve(b1.gram(k), f.T), atol=1e-7)
+    p2p = fm.vertex_map_from_fmap(c, b1, b2)
+    np.testing.assert_array_equal(p2p[landmarks[:, 0]], landmarks[:, 1])
+    values = fm.landmark_fmap(landmarks, b1, b2, k, align="values")
+    if b1 is lb_pair[0]:  # orthonormal: the two alignments are the same
+        np.testing.assert_allclose(values, c, atol=1e-8)
+    with pytest.raises(ValueError, match="align must be one of"):
+        fm.landmark_fmap(landmarks, b1, b2, k, align="nope")
+
+
 def test_rank_deficient_reduced_mass_is_reported(lb_pair):
     b1, _ = lb_pair
     f = b1.functions.copy()

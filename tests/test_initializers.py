@@ -160,6 +160,10 @@ def test_landmark_bad_inputs(faust):
             init.LandmarkInit()(bad, *bases)
     with pytest.raises(BasisError, match=f"LandmarkInit: k=61 exceeds the {K_BASIS} functions"):
         init.LandmarkInit(k=61)(pair, *bases)
+    with pytest.raises(InitializerError, match="align must be one of"):
+        init.LandmarkInit(align="functions")
+    with pytest.raises(InitializerError, match="align='deltas' matches the regularized vertex map"):
+        init.LandmarkInit(align="deltas", regularized=False)
 
 
 def test_ground_truth_initializers_need_ground_truth(faust):
@@ -173,3 +177,48 @@ def test_ground_truth_initializers_need_ground_truth(faust):
         init.GroundTruthProjection(k=100)(pair, *bases)
     with pytest.raises(InitializerError, match="k must be positive"):
         init.IdentityInit(k=0)(pair, *bases)
+
+
+# ------------------------------------------------------------------------------------ SHREC'07 (Fig. 4)
+@pytest.mark.parametrize("pair_name", ["61__62", "241__242"])
+def test_landmark_init_maps_the_chosen_features_to_their_partners_at_k5(shared_data, pair_name):
+    """The Fig. 4 stand-in for the hand-made 5 x 5 map (experiments/fig4_shrec07.yaml): five features
+    as landmarks, aligned as delta functions, in the LB and in the elastic basis at k = 5. Each chosen
+    feature lands on its partner, up to the basis' resolution: on a vertex whose Eq. 13 embedding is
+    that of the partner (the first five functions cannot tell them apart), which here is the partner
+    itself or a vertex next to it. Aligning the raw values instead (Eq. 15 as printed) does the same in
+    the orthonormal LB basis but misses the features in the non-orthogonal elastic one."""
+    from omegaconf import OmegaConf
+
+    from elastic_bench.bases.elastic import ElasticBasis
+    from elastic_bench.datasets import SHREC07Dataset
+    from elastic_bench.evaluate import point_errors
+    from elastic_bench.geodesics import HeatGeodesics
+    from elastic_bench.paths import REPO_ROOT
+
+    chosen = OmegaConf.load(REPO_ROOT / "experiments" / "fig4_shrec07.yaml").dataset.landmarks
+    ds = SHREC07Dataset(shared_data / "shrec07_plane_bird", landmarks=OmegaConf.to_container(chosen))
+    pair = ds.load_pair(pair_name)
+    lm = pair.landmarks
+    features = GroundTruth(lm[:, 0], lm[:, 1], "chosen features")
+    cache = BasisCache()
+    for builder in (LaplaceBeltramiBasis(k=5), ElasticBasis(k=5)):
+        b1, b2 = (cache.get(builder, m) for m in (pair.source, pair.target))
+        result = init.LandmarkInit(k=5, align="deltas")(pair.inputs(), b1, b2)
+        assert result.fmap.shape == (5, 5) and result.fmap_basis == b1.kind
+        queries, points = fm.vertex_map_embeddings(result.fmap, b1, b2)
+        images = result.p2p[lm[:, 0]]
+        spread = np.linalg.norm(points - points.mean(0), axis=1).mean()
+        gap = np.linalg.norm(points[images] - queries[lm[:, 0]], axis=1) / spread
+        partner_gap = np.linalg.norm(points[lm[:, 1]] - queries[lm[:, 0]], axis=1) / spread
+        errors = point_errors(result.p2p, pair.target, features, HeatGeodesics())
+        values = init.LandmarkInit(k=5, align="values")(pair.inputs(), b1, b2)
+        values_errors = point_errors(values.p2p, pair.target, features, HeatGeodesics())
+        print(f"{pair_name} {b1.kind}: deltas, error at the chosen features {errors.max():.4f} "
+              f"(embedding gap {partner_gap.max():.1e}); values (Eq. 15): {values_errors.mean():.4f}")
+        assert np.all(partner_gap < 1e-6) and np.all(gap <= partner_gap + 1e-9)
+        assert errors.max() < 0.02
+        if b1.kind == "lb":
+            np.testing.assert_array_equal(values.p2p, result.p2p)
+        else:
+            assert values_errors.mean() > 0.1
