@@ -62,15 +62,16 @@ def run_experiment(name: str, overrides: list[str], run_dir: Path) -> float:
 
 
 def pair_groups(cfg: DictConfig, pairs, dataset=None) -> dict[str, list[str]]:
-    """``figure.groups``: the run's pairs by the dataset's ``pair_group(name)``, in order of first
-    appearance; ``{}`` when the figure has no groups."""
+    """``figure.groups``: the run's pairs by the dataset's ``pair_group(name)``, in the dataset's pair
+    order; ``{}`` when the figure has no groups."""
     if not (cfg.figure and cfg.figure.get("groups")):
         return {}
     dataset = dataset if dataset is not None else build(cfg, "dataset")
     if not hasattr(dataset, "pair_group"):
         raise ValueError(f"figure.groups: dataset {getattr(dataset, 'name', dataset)!r} has no pair_group(name) to group its pairs by")
+    order = {name: i for i, name in enumerate(dataset.pair_names())}
     groups: dict[str, list[str]] = {}
-    for pair in dict.fromkeys(pairs):
+    for pair in sorted(dict.fromkeys(pairs), key=lambda name: order.get(name, len(order))):
         groups.setdefault(dataset.pair_group(pair), []).append(pair)
     return groups
 
@@ -119,6 +120,7 @@ def render_pictures(cfg: DictConfig, run_dir: Path, out_dir: Path) -> list[tuple
     for pair_name, caption in wanted.items():
         methods = [m for m in cfg.methods if store.path(m, pair_name).exists()]
         if not methods:
+            print(f"pictures: no stored maps of pair {pair_name!r} in {run_dir}; not drawn")
             continue
         pair = dataset.load_pair(pair_name)
         maps = {}

@@ -23,7 +23,8 @@ dataset:
     13: [0, 2, 8, 5, 10]   # bird: tip of head, left and right wing tips, end of the bird, centre of the upper side
 # A fixed subset, 5 of the 190 pairs of each class: numpy.random.default_rng(2023).choice(190, 5,
 # replace=False), sorted, on the loader's pair order (planes first, then birds, same generator).
-pairs: [61__78, 62__73, 63__68, 64__67, 66__70, 241__253, 243__255, 247__251, 249__255, 250__260]
+# (quoted: YAML would read 61__78 as the integer 6178)
+pairs: ["61__78", "62__73", "63__68", "64__67", "66__70", "241__253", "243__255", "247__251", "249__255", "250__260"]
 # align: deltas maps each of the five features onto its partner at k = 5 in both bases (for LB it is
 # Eq. 15 itself; in the non-orthogonal elastic basis, Eq. 15's raw-value alignment misses them).
 init: {k: 5, align: deltas}
@@ -47,4 +48,4 @@ figure:
   quick: ["pairs=[61__78,241__253]", "refiner.k_max=30"]
   # 61__78: a pair like the paper's (two planes: wings, tail, rudder), chosen before any result; plus the
   # median pair of each class. The target's own normals are the reference (11-12 features give no dense map).
-  render: {pairs: [61__78], median_pair: true, reference: false, up: z, views: [[90, 0], [0, 0]]}
+  render: {pairs: ["61__78"], median_pair: true, reference: false, up: z, views: [[90, 0], [0, 0]]}

@@ -20,6 +20,9 @@ def results_frame():
 class Classes:
     name = "classes"
 
+    def pair_names(self):
+        return ["1__2", "1__3", "1__4", "21__22", "21__23"]
+
     def pair_group(self, name):
         return "low" if int(name.split("__")[0]) < 20 else "high"
 
@@ -38,7 +41,7 @@ def test_median_pair_averages_the_methods():
 def test_groups_and_their_tables():
     cfg = OmegaConf.create({"figure": {"groups": True}})
     results = results_frame()
-    groups = pair_groups(cfg, results["pair"], Classes())
+    groups = pair_groups(cfg, results["pair"][::-1], Classes())  # in the dataset's order, whatever the table's
     assert groups == {"low": ["1__2", "1__3", "1__4"], "high": ["21__22", "21__23"]}
     table = group_tables(results, groups)
     assert list(table.columns[:3]) == ["group", "method", "pairs"]
@@ -51,3 +54,15 @@ def test_groups_and_their_tables():
     assert pair_groups(OmegaConf.create({"figure": {}}), results["pair"], Classes()) == {}
     with pytest.raises(ValueError, match="no pair_group"):
         pair_groups(cfg, results["pair"], object())
+
+
+def test_pair_names_in_experiment_files_are_strings():
+    """YAML reads 61__78 as the integer 6178: pair names in experiment files must stay strings."""
+    from elastic_bench.figures import available, experiment_config
+
+    for name in available():
+        cfg = experiment_config(name, [])
+        listed = list(cfg.pairs) if OmegaConf.is_list(cfg.pairs) else []
+        render = cfg.figure.get("render") if cfg.figure else None
+        listed += list(render.get("pairs", [])) if render else []
+        assert all(isinstance(p, str) for p in listed), f"{name}: pair names {listed} must be quoted strings"
