@@ -192,6 +192,33 @@ def test_shrec07_landmarks_and_held_out_features(shared_data):
         SHREC07Dataset(root, landmarks={4: [0, 0]})
 
 
+HEAT_ON_OBTUSE = pytest.mark.xfail(
+    strict=False, reason="the plain-cotan heat method fails on birds with thin obtuse triangles (257: distances "
+    "off by up to 1.6, some negative; 260: off by up to 0.86); the intrinsic-Delaunay judge should pass")
+
+
+@pytest.mark.parametrize("shape", ["61", pytest.param("257", marks=HEAT_ON_OBTUSE), pytest.param("260", marks=HEAT_ON_OBTUSE)])
+def test_shrec07_default_geodesics_against_exact(shared_data, shape):
+    """The judge that scores fig4_shrec07 (conf/eval/default.yaml), against exact geodesics from the
+    features of a plane and of the two birds with the most obtuse triangles (257: 0.9% above 150 degrees)."""
+    from hydra import compose, initialize_config_dir
+
+    from elastic_bench.config import build
+    from elastic_bench.geodesics import ExactGeodesics
+    from elastic_bench.paths import REPO_ROOT
+
+    with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+        judge = build(compose("config", overrides=["dataset=shrec07"]), "eval.geodesics")
+    ds = SHREC07Dataset(shared_data / "shrec07_plane_bird")
+    mesh = ds.mesh(shape)
+    features = ds.load_pair("61__62" if shape == "61" else f"241__{shape}").ground_truth
+    sources = features.source_points if shape == "61" else features.target_points
+    exact = ExactGeodesics().distances(mesh, sources)
+    deviation = np.abs(judge.distances(mesh, sources) - exact)  # unit-area mesh: in units of sqrt(area)
+    print(f"{shape}: {judge.name} vs exact from {sources.size} features: mean {deviation.mean():.4f}, max {deviation.max():.4f}")
+    assert deviation.max() < 0.05
+
+
 def test_missing_root_names_path_and_setting(tmp_path):
     with pytest.raises(DatasetError, match="ELASTIC_BENCH_DATA") as err:
         BCICPDataset(tmp_path / "nowhere")

@@ -9,4 +9,5 @@ runs:
   fig7_faust: {experiment: fig7_faust}
   fig9_vector_vs_projected: {experiment: fig9_vector_vs_projected}
   fig4_qualitative: {experiment: fig4_qualitative}
+  fig4_shrec07: {experiment: fig4_shrec07}
   fig10_regularization: {experiment: fig10_regularization}
