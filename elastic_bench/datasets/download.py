@@ -107,9 +107,10 @@ SOURCES: dict[str, PublicDataset] = {
             "shrec07",
             "SHREC'07 watertight models with the Kim et al. 2011 benchmark's feature correspondences",
             "academic use; re-distribution prohibited",
-            "SHREC07Dataset(root=<root>/shrec07)",
+            "SHREC07Dataset(root=<root>/shrec07_plane_bird)",
             instructions="download the benchmark from its project page; the watertight set's Meshes/ and "
-            "Corrs/ go to <root>/shrec07",
+            "Corrs/ go to <root>/shrec07_plane_bird (the folder conf/dataset/shrec07.yaml reads; all classes "
+            "may be there, classes= selects them)",
         ),
         PublicDataset(
             "faust_registrations",
