@@ -35,6 +35,17 @@ DATASET_SAMPLE = {
 }
 
 
+def test_the_configured_default_is_the_validated_judge():
+    """What every run scores with (conf/geodesics/heat.yaml) is the backend this file validates."""
+    from hydra import compose, initialize_config_dir
+
+    from elastic_bench.config import build
+    from elastic_bench.paths import REPO_ROOT
+
+    with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+        assert build(compose("config"), "eval.geodesics") == HeatGeodesics()
+
+
 def test_exact_reference_is_exact_on_slivers():
     """On a flat square full of needles the exact backend returns straight-line distances."""
     mesh, plane = sliver_plane()
