@@ -307,3 +307,59 @@ def test_missing_files_are_named(folder_root):
         FolderDataset(folder_root).validate()
     with pytest.raises(DatasetError, match="no pair"):
         FolderDataset(folder_root).load_pair("b__a")
+
+
+# ------------------------------------------------------------------------------------ published maps
+def bcicp_with_map(root, lines, folder="WKSini_direct") -> None:
+    """A two-shape BCICP layout (icospheres, identity .vts) with one published map file of ``lines``."""
+    sphere = icosphere(1)
+    for shape in ("A", "B"):
+        write_off(root / "vtx_5k" / f"{shape}.off", sphere)
+        (root / "vtx_5k" / "corres").mkdir(parents=True, exist_ok=True)
+        (root / "vtx_5k" / "corres" / f"{shape}.vts").write_text("\n".join(str(i + 1) for i in range(sphere.n_vertices)))
+    (root / "test_pairs.txt").write_text("A\tB\n")
+    (root / "vtx_5k" / "maps" / folder).mkdir(parents=True, exist_ok=True)
+    (root / "vtx_5k" / "maps" / folder / "A_B.map").write_text("\n".join(lines) + "\n")
+
+
+def test_published_maps_both_index_bases(tmp_path):
+    n = icosphere(1).n_vertices
+    bcicp_with_map(tmp_path / "one", [str(n - i) for i in range(n)])  # 1-based, reversed
+    pair = BCICPDataset(tmp_path / "one", symmetric=False, maps="WKSini_direct").load_pair("A__B")
+    np.testing.assert_array_equal(pair.initial_map, np.arange(n)[::-1])
+    bcicp_with_map(tmp_path / "zero", [str(i) for i in range(n)], folder="BIM")  # BIM maps are 0-based
+    pair = BCICPDataset(tmp_path / "zero", symmetric=False, maps="BIM").load_pair("A__B")
+    np.testing.assert_array_equal(pair.initial_map, np.arange(n))
+    explicit = BCICPDataset(tmp_path / "one", symmetric=False, maps="WKSini_direct", maps_index_base=0)
+    with pytest.raises(Exception, match="A_B.map"):  # read as 0-based, index n is out of range
+        explicit.validate()
+
+
+@pytest.mark.parametrize("case, lines, message", [
+    ("nan", lambda n: ["NaN"] * 3 + [str(i + 1) for i in range(3, n)], "3 of 42 entries are NaN"),
+    ("short", lambda n: [str(i + 1) for i in range(n - 1)], "41 lines, but A has 42 vertices"),
+    ("range", lambda n: [str(n + 1)] + [str(i + 1) for i in range(1, n)], "A_B.map"),
+    ("zero", lambda n: ["0"] + [str(i + 1) for i in range(1, n)], "contains 0"),
+])
+def test_bad_published_maps_fail_before_work_naming_the_file(tmp_path, case, lines, message):
+    bcicp_with_map(tmp_path, lines(icosphere(1).n_vertices))
+    with pytest.raises((DatasetError, GroundTruthError), match=message):
+        BCICPDataset(tmp_path, symmetric=False, maps="WKSini_direct").validate()
+
+
+def test_missing_published_map_names_the_file(tmp_path):
+    bcicp_with_map(tmp_path, ["1"] * 42)
+    with pytest.raises(DatasetError, match=r"maps/WKSini_symm/A_B.map: missing \(published map 'WKSini_symm'"):
+        BCICPDataset(tmp_path, symmetric=False, maps="WKSini_symm").validate()
+    with pytest.raises(DatasetError, match="maps_index_base"):
+        BCICPDataset(tmp_path, maps="BIM", maps_index_base=2)
+
+
+def test_published_maps_of_the_shared_sets_load(shared_data):
+    faust = BCICPDataset(shared_data / "faust_5k", maps="WKSini_symm")
+    tosca = BCICPDataset(shared_data / "tosca_iso_5k", within_class=True, maps="WKSini_direct")
+    for ds in (faust, tosca):
+        name = ds.pair_names()[0]
+        pair = ds.load_pair(name)
+        assert pair.initial_map.shape == (pair.source.n_vertices,) and pair.initial_map.max() < pair.target.n_vertices
+        assert any(p.name.endswith(".map") for p in ds.input_files(name))  # part of the pair's input digest

@@ -7,4 +7,6 @@ pairs_file: test_pairs.txt
 within_class: true
 classes: null
 symmetric: true
+maps: null               # a published map folder under vtx_5k/maps/ (e.g. WKSini_symm): the pairs' initial maps
+maps_index_base: null    # null: 0 for BIM folders, 1 for the others
 name: tosca_iso_5k

@@ -7,6 +7,13 @@ ground truth ``<root>/<corres_dir>/<shape>.vts`` (1-based): line k of ``A.vts`` 
 left-right symmetric version: ``A.vts`` against ``B.sym.vts`` is the symmetric ground truth.
 TOSCA's ``.vts`` files are valid within a class only (``cat0`` with ``cat3``, not with ``dog2``):
 ``within_class=True`` rejects pairs across classes (a class is the shape name less its trailing digits).
+
+Published maps (``maps=NAME``): ``<root>/<mesh_dir>/maps/<NAME>/<A>_<B>.map``, one line per vertex of A
+giving its vertex on B, as the BCICP dataset ships its initial and final maps (``WKSini_direct``,
+``WKSini_symm``, ``BIM``, ``PMF`` ...). They become the pair's ``initial_map``: ``init=file_map`` starts
+from them, ``method=published`` scores them. Index base: ``maps_index_base``, or by default 0 for
+``BIM*`` folders and 1 for the others (the dataset's conventions); out-of-range, NaN (PMF leaves
+unmatched vertices empty), non-integral entries and a wrong length are errors naming the file.
 """
 
 from __future__ import annotations
@@ -14,6 +21,8 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from pathlib import Path
+
+import numpy as np
 
 from elastic_bench.datasets.base import (
     Annotations,
@@ -23,6 +32,8 @@ from elastic_bench.datasets.base import (
     check_range,
     corresponding_points,
     read_pair_list,
+    read_table,
+    require_file,
 )
 from elastic_bench.ground_truth import GroundTruth, GroundTruthError
 
@@ -44,9 +55,14 @@ class BCICPDataset(FileDataset):
         within_class: bool = False,
         classes: Sequence[str] | None = None,
         symmetric: bool = True,
+        maps: str | None = None,
+        maps_index_base: int | None = None,
         name: str | None = None,
     ):
         super().__init__(root, name)
+        if maps_index_base not in (None, 0, 1):
+            raise DatasetError(f"maps_index_base must be 0, 1 or null (by folder name), got {maps_index_base!r}")
+        self.maps, self.maps_index_base = maps, maps_index_base
         self.pairs_file, self.mesh_dir, self.corres_dir = pairs_file, mesh_dir, corres_dir
         self.within_class, self.symmetric = within_class, symmetric
         self.classes = None if classes is None else [str(c) for c in classes]
@@ -93,4 +109,22 @@ class BCICPDataset(FileDataset):
             if sym_points.size != source_points.size:
                 raise GroundTruthError(f"{sym_file} has {sym_points.size} lines but {source_file} has {source_points.size}")
             sym = GroundTruth(source_points, sym_points, f"{source_file.name} -> {sym_file.name}")
-        return Annotations(gt, sym)
+        initial = self.published_map(pair, n_source, n_target) if self.maps is not None else None
+        return Annotations(gt, sym, initial_map=initial)
+
+    def map_path(self, pair: PairSpec) -> Path:
+        return self.root / self.mesh_dir / "maps" / str(self.maps) / f"{pair.source}_{pair.target}.map"
+
+    def published_map(self, pair: PairSpec, n_source: int, n_target: int) -> np.ndarray:
+        """The pair's published vertex map (0-based), checked against both meshes."""
+        path = require_file(self.map_path(pair), f"published map {self.maps!r} of pair {pair.name!r}")
+        base = self.maps_index_base if self.maps_index_base is not None else (0 if str(self.maps).upper().startswith("BIM") else 1)
+        entries = read_table(path)
+        missing = int(np.isnan(entries).any(axis=1).sum())
+        if missing:
+            raise DatasetError(f"{path}: {missing} of {len(entries)} entries are NaN (vertices the map leaves "
+                               "unmatched); a vertex map needs every vertex")
+        values = check_range(self.indices(path, base=base, columns=1), n_target, path, f"{pair.target} mesh", base)
+        if values.size != n_source:
+            raise DatasetError(f"{path}: {values.size} lines, but {pair.source} has {n_source} vertices (one line per vertex)")
+        return values
