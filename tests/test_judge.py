@@ -19,6 +19,7 @@ from elastic_bench.geodesic_check import (
 from elastic_bench.geodesics import DijkstraGeodesics, ExactGeodesics, HeatGeodesics
 from elastic_bench.mesh import load_mesh
 from tests.meshes import sliver_plane
+from tests.test_geodesics import CountingBackend
 
 BOUND = 0.03  # relative L1 deviation from exact polyhedral geodesics
 
@@ -86,17 +87,6 @@ def test_default_judge_against_exact_on_every_dataset(shared_data, dataset):
     assert worst <= BOUND
 
 
-class Counting:
-    """A backend wrapper that counts the rows it computes."""
-
-    def __init__(self, inner):
-        self.inner, self.name, self.rows = inner, inner.name, 0
-
-    def distances(self, mesh, sources):
-        self.rows += len(sources)
-        return self.inner.distances(mesh, sources)
-
-
 def test_self_check_warns_raises_and_caches(tmp_path):
     mesh = sliver_sphere(subdivisions=3)
     cotan = HeatGeodesics(triangulation="mesh")
@@ -104,16 +94,16 @@ def test_self_check_warns_raises_and_caches(tmp_path):
         measured = SelfCheck(bound=1e-4)(cotan, mesh, tmp_path)
     with pytest.raises(GeodesicCheckError, match=re.escape(mesh.name)):
         SelfCheck(bound=1e-4, strict=True)(cotan, mesh, tmp_path)
-    counting = Counting(cotan)
+    counting = CountingBackend(cotan)
     with pytest.warns(GeodesicCheckWarning):
         assert SelfCheck(bound=1e-4)(counting, mesh, tmp_path) == measured
-    assert counting.rows == 0  # read back from the cache
+    assert counting.calls == 0  # read back from the cache
     (stored,) = tmp_path.glob("*.json")
     stored.write_text("{not json")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GeodesicCheckWarning)
         assert SelfCheck(bound=1e-4)(counting, mesh, tmp_path) == pytest.approx(measured)
-    assert counting.rows == 3 and json.loads(stored.read_text())["relative_l1"] == pytest.approx(measured)
+    assert counting.calls == 3 and json.loads(stored.read_text())["relative_l1"] == pytest.approx(measured)
 
 
 def test_self_check_trivial_cases():
