@@ -157,7 +157,7 @@ class HeatGeodesics:
     step has a maximum principle on any mesh (Sharp, Soliman, Crane 2019); ``"mesh"`` uses the mesh's
     own triangles, as the heat method was first stated: on meshes with thin obtuse triangles it returns
     distances a third of the truth and negative values (TOSCA and cat/lion meshes; kept to show it).
-    ``t_coef`` = 1 (t = h^2, the paper's recommendation) keeps the deviation from exact geodesics within
+    ``t_coef`` = 1 (t = h^2, as Crane et al. recommend) keeps the deviation from exact geodesics within
     3% on every sampled mesh of every shared dataset (tests/test_judge.py); 0.5 is closer on uniform
     meshes (FAUST 1.0% against 1.9%) but 4.6% off on the non-uniform lion (smaller t is noisier where
     the mesh is coarse, larger t smooths and overestimates). ``block_bytes`` bounds the working memory
