@@ -27,22 +27,21 @@ from omegaconf import DictConfig
 from elastic_bench.ablations import run_error_vs_k
 from elastic_bench.bases.cache import write_atomically
 from elastic_bench.config import build
-from elastic_bench.paths import REPO_ROOT
+from elastic_bench.paths import conf_dir, experiments_dir, project_root
 from elastic_bench.render import render_comparison
 from elastic_bench.results import summary_table, write_csv
 from elastic_bench.store import RunStore, safe_name
 
-EXPERIMENTS = REPO_ROOT / "experiments"
 PUBLISHED = ("results.csv", "curves.csv", "summary.md", "cumulative.png", "median.png",
              "error_vs_k.csv", "error_vs_k_mean.csv", "error_vs_k.png")
 
 
 def available() -> list[str]:
-    return sorted(p.stem for p in EXPERIMENTS.glob("*.yaml"))
+    return sorted(p.stem for p in experiments_dir().glob("*.yaml"))
 
 
 def experiment_config(name: str, overrides: list[str]) -> DictConfig:
-    with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         return compose("config", overrides=[f"experiments={name}", *overrides])
 
 
@@ -195,8 +194,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     overrides = (quick_overrides(args.name) if args.quick else []) + list(args.overrides)
     cfg = experiment_config(args.name, overrides)
-    run_dir = REPO_ROOT / "outputs" / "figures" / (args.name + ("_quick" if args.quick else ""))
-    out_dir = run_dir if args.quick else REPO_ROOT / "results" / args.name
+    root = project_root()  # the checkout, or the current directory for a wheel install
+    run_dir = root / "outputs" / "figures" / (args.name + ("_quick" if args.quick else ""))
+    out_dir = run_dir if args.quick else root / "results" / args.name
     if cfg.figure and cfg.figure.get("kind") == "error_vs_k":
         start = time.perf_counter()
         run_dir.mkdir(parents=True, exist_ok=True)

@@ -1,11 +1,38 @@
-"""Where real data and caches live: one setting each, overridable by environment variables."""
+"""Where configs, real data and caches live: one setting each, overridable by environment variables.
+
+The Hydra configs (``conf/``, with ``conf/experiments`` -> ``experiments/``) are the package
+``elastic_bench._conf``: ``pyproject.toml`` maps it onto the top-level ``conf/`` folder, so an
+editable install reads the checkout's files and a wheel carries its own copy. Both are found through
+:mod:`importlib.resources`, never through the source tree."""
 
 import os
+from importlib import resources
 from pathlib import Path
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+REPO_ROOT = Path(__file__).resolve().parent.parent  # the checkout, when the package runs from one
 DATA_ENV = "ELASTIC_BENCH_DATA"
 CACHE_ENV = "ELASTIC_BENCH_CACHE"
+
+
+def conf_dir() -> Path:
+    """The primary Hydra config folder (``conf/`` of the checkout, or the wheel's copy)."""
+    return Path(str(resources.files("elastic_bench._conf")))
+
+
+def experiments_dir() -> Path:
+    """One config per paper figure (``experiments/``, the ``experiments`` group of :func:`conf_dir`)."""
+    return conf_dir() / "experiments"
+
+
+def in_checkout() -> bool:
+    """Whether the package runs from a source checkout (editable install), not from an installed wheel."""
+    return (REPO_ROOT / "pyproject.toml").is_file() and (REPO_ROOT / "conf" / "config.yaml").is_file()
+
+
+def project_root() -> Path:
+    """Where outputs, published figures (``results/``) and regression baselines live: the checkout,
+    or, for a wheel install, the current directory."""
+    return REPO_ROOT if in_checkout() else Path.cwd()
 
 
 def _setting(name: str, default: Path) -> Path:
@@ -14,8 +41,9 @@ def _setting(name: str, default: Path) -> Path:
 
 
 def data_root() -> Path:
-    """Root of the real datasets: $ELASTIC_BENCH_DATA, else ``../shared/data`` beside the checkout."""
-    return _setting(DATA_ENV, REPO_ROOT.parent / "shared" / "data")
+    """Root of the real datasets: $ELASTIC_BENCH_DATA, else ``../shared/data`` beside the checkout
+    (beside the current directory for a wheel install)."""
+    return _setting(DATA_ENV, project_root().parent / "shared" / "data")
 
 
 def cache_root() -> Path:

@@ -20,9 +20,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from elastic_bench.paths import REPO_ROOT
+from elastic_bench.paths import project_root
 
-BASELINES = REPO_ROOT / "results" / "regression"
+# Baselines are the checkout's (not shipped in the wheel: CI data, rewritten by ``update``); a wheel
+# install reads ./results/regression, or --baselines PATH.
+BASELINES = project_root() / "results" / "regression"
 BASELINE_FILES = ("results.csv", "curves.csv", "summary.md", "cumulative.png", "median.png")
 ABLATION_FILES = ("error_vs_k_mean.csv", "error_vs_k.png", "summary.md")
 

@@ -34,7 +34,7 @@ from elastic_bench.geodesics import GeodesicCache, GeodesicError
 from elastic_bench.ground_truth import GroundTruthError
 from elastic_bench.initializers import InitializerError
 from elastic_bench.mesh import MeshError
-from elastic_bench.paths import REPO_ROOT
+from elastic_bench.paths import conf_dir
 from elastic_bench.pipeline import MethodError, run_method
 from elastic_bench.results import write_run_outputs
 from elastic_bench.store import FileDigests, RunStore, config_digest
@@ -293,7 +293,7 @@ def report_user_error(exc: Exception) -> None:
     raise SystemExit(1)
 
 
-@hydra.main(version_base="1.3", config_path=str(REPO_ROOT / "conf"), config_name="config")
+@hydra.main(version_base="1.3", config_path=str(conf_dir()), config_name="config")
 def main(cfg: DictConfig) -> float:
     try:
         return run(cfg)

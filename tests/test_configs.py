@@ -7,10 +7,10 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from elastic_bench.config import ConfigError, build, build_methods, used_bases
-from elastic_bench.paths import REPO_ROOT
+from elastic_bench.paths import conf_dir, experiments_dir
 from tests.test_datasets import folder_root, shrec_root  # noqa: F401  (fixtures)
 
-CONF = REPO_ROOT / "conf"
+CONF = conf_dir()
 GROUPS = ["dataset", "basis", "init", "refiner", "method", "eval", "geodesics"]
 NEEDS_ROOT = {"shrec07": "shrec_root", "folder": "folder_root"}
 
@@ -56,7 +56,7 @@ def test_every_config_composes_and_instantiates(group, option, request):
 
 @pytest.mark.slow
 def test_experiments_compose_and_build(shared_data):
-    experiments = sorted(p.stem for p in (REPO_ROOT / "experiments").glob("*.yaml"))
+    experiments = sorted(p.stem for p in experiments_dir().glob("*.yaml"))
     assert experiments, "no experiment configs"
     for name in experiments:
         cfg = compose_with([f"experiments={name}"])

@@ -195,9 +195,9 @@ def test_landmark_init_maps_the_chosen_features_to_their_partners_at_k5(shared_d
     from elastic_bench.datasets import SHREC07Dataset
     from elastic_bench.evaluate import point_errors
     from elastic_bench.geodesics import HeatGeodesics
-    from elastic_bench.paths import REPO_ROOT
+    from elastic_bench.paths import experiments_dir
 
-    chosen = OmegaConf.load(REPO_ROOT / "experiments" / "fig4_shrec07.yaml").dataset.landmarks
+    chosen = OmegaConf.load(experiments_dir() / "fig4_shrec07.yaml").dataset.landmarks
     ds = SHREC07Dataset(shared_data / "shrec07_plane_bird", landmarks=OmegaConf.to_container(chosen))
     pair = ds.load_pair(pair_name)
     lm = pair.landmarks

@@ -40,9 +40,9 @@ def test_the_configured_default_is_the_validated_judge():
     from hydra import compose, initialize_config_dir
 
     from elastic_bench.config import build
-    from elastic_bench.paths import REPO_ROOT
+    from elastic_bench.paths import conf_dir
 
-    with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         assert build(compose("config"), "eval.geodesics") == HeatGeodesics()
 
 

@@ -303,13 +303,13 @@ def test_every_readme_running_command_passes_the_checks_before_work(shared_data,
     the point where the README's FAUST example used to fail on every pair after 80 s of bases."""
     from hydra import compose, initialize_config_dir
 
-    from elastic_bench.paths import REPO_ROOT
+    from elastic_bench.paths import conf_dir
     from elastic_bench.runner import Run
 
     commands = readme_running_commands()
     assert len(commands) >= 5 and ["dataset=faust_5k", "pairs=3"] in commands
     for overrides in commands:
-        with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+        with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
             cfg = compose("config", overrides=overrides)
         run = Run(cfg, tmp_path / "_".join(overrides or ["default"]))
         assert run.pairs and run.methods, overrides
