@@ -25,11 +25,11 @@ cache:
 hydra:
   help:
     app_name: elastic-bench
-  run:
-    dir: outputs/${name}/${hydra.job.override_dirname}
+  run:   # the overrides, bounded: paths reduced to their last component + hash, long names cut + hash
+    dir: outputs/${name}/${eb.run_dirname:${hydra.overrides.task},${hydra.job.config.override_dirname.exclude_keys}}
   sweep:
     dir: multirun/${name}
-    subdir: ${hydra.job.override_dirname}
+    subdir: ${eb.run_dirname:${hydra.overrides.task},${hydra.job.config.override_dirname.exclude_keys}}
   job:
     chdir: false
     config:

@@ -4,6 +4,7 @@ from it before any work is spent."""
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import os
 import types
 import typing
@@ -21,6 +22,41 @@ from elastic_bench.paths import data_root
 from elastic_bench.pipeline import Method, MethodError, Stage
 
 OmegaConf.register_new_resolver("eb.data_root", lambda: str(data_root()), replace=True)
+
+DIRNAME_LIMIT = 120  # characters of a run folder's name (the file system allows 255 bytes)
+
+
+def _short_hash(text: str) -> str:
+    return hashlib.sha1(text.encode()).hexdigest()[:8]
+
+
+def run_dirname(task: typing.Sequence[str], exclude_keys: typing.Sequence[str] = (), limit: int = DIRNAME_LIMIT) -> str:
+    """A run (or sweep job) folder name from the command-line overrides ``task``: Hydra's
+    ``override_dirname`` (sorted ``key=value`` joined by commas, ``exclude_keys`` left out) when short
+    and free of paths, as before. A value holding a path (``dataset.root=/a/b``) becomes its last
+    component and a hash of the whole value (``dataset.root=b-1a2b3c4d``), and a name longer than
+    ``limit`` is cut and ends in ``~`` and a hash of the full name, so long pair lists stay within the
+    file system's limit and distinct overrides keep distinct folders."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    overrides = OverridesParser.create().parse_overrides([str(t) for t in task])
+    excluded = {str(k) for k in exclude_keys}
+    lines = sorted(o.input_line for o in overrides if o.key_or_group not in excluded)
+    full = ",".join(lines)
+    items = []
+    for line in lines:
+        key, sep, value = line.partition("=")
+        if "/" in value or os.sep in value:
+            name = value.strip("[]{}'\" ").rstrip("/").rsplit("/", 1)[-1]
+            value = f"{name}-{_short_hash(value)}" if name and "," not in value else f"~{_short_hash(value)}"
+        items.append(key + sep + value)
+    name = ",".join(items)
+    if len(name) > limit:
+        name = name[: limit - 9] + "~" + _short_hash(full)
+    return name
+
+
+OmegaConf.register_new_resolver("eb.run_dirname", run_dirname, replace=True)
 
 
 class ConfigError(ValueError):

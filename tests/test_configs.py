@@ -178,3 +178,36 @@ def test_the_synthetic_default_uses_the_non_isometric_bending_weight_and_fig2_ke
     assert compose_with(["bases.elastic.bending_weight=1e-3"]).bases.elastic.bending_weight == pytest.approx(1e-3)
     assert compose_with(["experiments=fig2_creases"]).bases.elastic.bending_weight == pytest.approx(1e-4)
     assert compose_with(["dataset=faust_5k"]).bases.elastic.bending_weight == pytest.approx(1e-4)
+
+
+def _run_dir(overrides):
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("config", overrides=overrides, return_hydra_config=True)
+    assert cfg.hydra.run.dir == f"outputs/default/{cfg.hydra.sweep.subdir}"  # sweep jobs are named the same way
+    return cfg.hydra.run.dir, cfg.hydra.job.override_dirname
+
+
+def test_short_run_folder_names_are_the_overrides_as_before():
+    run_dir, hydra_name = _run_dir(["dataset.n_pairs=3", "pairs=[pair00,pair01]", "threads=1"])
+    assert run_dir == f"outputs/default/{hydra_name}" == "outputs/default/dataset.n_pairs=3,pairs=[pair00,pair01]"
+    assert _run_dir([])[0] == "outputs/default/"
+
+
+def test_a_long_pair_list_gets_a_bounded_folder_name_with_a_hash(tmp_path):
+    """24 FAUST pairs used to give ``OSError: [Errno 36] File name too long``."""
+    pairs = "pairs=[" + ",".join(f"tr_reg_{i:03d}__tr_reg_{i + 1:03d}" for i in range(80, 104)) + "]"
+    run_dir, hydra_name = _run_dir(["dataset=faust_5k", pairs])
+    name = Path(run_dir).name
+    assert len(hydra_name) > 255 and len(name) <= 120
+    assert name.startswith("dataset=faust_5k,pairs=[tr_reg_080__tr_reg_081,") and name[-9] == "~"
+    (tmp_path / name).mkdir()  # a name the file system takes
+    other, _ = _run_dir(["dataset=faust_5k", pairs.replace("tr_reg_104]", "tr_reg_105]")])
+    assert Path(other).name != name  # same prefix, different lists: different folders
+
+
+def test_path_values_become_their_last_component_and_a_hash():
+    run_dir, _ = _run_dir(["dataset=folder", "dataset.root=/a/b/meshes"])
+    name = Path(run_dir).name
+    assert Path(run_dir).parent == Path("outputs/default") and "/" not in name
+    assert name.startswith("dataset.root=meshes-") and name.endswith(",dataset=folder")
+    assert Path(_run_dir(["dataset=folder", "dataset.root=/c/meshes"])[0]).name != name

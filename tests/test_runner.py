@@ -322,3 +322,17 @@ def test_the_readme_faust_example_runs(shared_data, tmp_path):
     results = pd.read_csv(out / "results.csv")
     assert list(results["method"]) == ["lb"] and results["init"].item() == "DescriptorInit"
     assert results["mean_error"].item() < 0.3
+
+
+def test_long_pair_lists_and_path_overrides_get_bounded_run_folders(tmp_path):
+    """The run folder is created before the checks: a 24-pair list used to fail there with
+    ``OSError: [Errno 36] File name too long``, and ``dataset.root=/a/b`` made nested folders."""
+    pairs = "pairs=[" + ",".join(f"tr_reg_{i:03d}__tr_reg_{i + 1:03d}" for i in range(80, 104)) + "]"
+    proc = run_app(pairs, "dataset.n_pairs=1", cwd=tmp_path, check=False)
+    assert "File name too long" not in proc.stderr and "ConfigError" in proc.stderr, proc.stderr[-2000:]
+    root = tmp_path / "nowhere" / "meshes"
+    proc = run_app("dataset=folder", f"dataset.root={root}", cwd=tmp_path, check=False)
+    assert "ConfigError" in proc.stderr or "Error" in proc.stderr
+    folders = sorted(p.name for p in (tmp_path / "outputs" / "default").iterdir())
+    assert len(folders) == 2 and all(len(name) <= 120 for name in folders), folders
+    assert any(name.startswith("dataset.root=meshes-") for name in folders), folders
