@@ -4,7 +4,8 @@ Every refiner is a small frozen dataclass configured by constructor arguments (a
 with ``__call__(start: Correspondence, basis1: Basis, basis2: Basis) -> Correspondence``. The vertex
 map is the common currency: any refiner's output can start the next stage, possibly in another basis.
 A result's ``history`` holds this stage's entries only (``step``, ``k``, ``seconds``); the runner
-concatenates the stages'.
+concatenates the stages'. The contracts of refiners and converters are the Protocols
+:class:`elastic_bench.contracts.Refiner` and :class:`elastic_bench.contracts.Converter`.
 """
 
 from __future__ import annotations
