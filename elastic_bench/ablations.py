@@ -15,7 +15,8 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from elastic_bench.bases.cache import BasisCache, write_atomically
+from elastic_bench.bases.cache import BasisCache
+from elastic_bench.io import write_atomically
 from elastic_bench.config import build, build_self_check
 from elastic_bench.correspondence import Correspondence
 from elastic_bench.evaluate import point_errors

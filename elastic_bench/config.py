@@ -11,6 +11,7 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
+from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
 from hydra.errors import InstantiationException
 from hydra._internal.utils import _locate
@@ -18,7 +19,7 @@ from hydra.utils import instantiate
 from omegaconf import MISSING, DictConfig, ListConfig, OmegaConf
 
 from elastic_bench.geodesic_check import GeodesicCheckError, SelfCheck
-from elastic_bench.paths import data_root
+from elastic_bench.paths import conf_dir, data_root
 from elastic_bench.pipeline import Method, MethodError, Stage
 
 OmegaConf.register_new_resolver("eb.data_root", lambda: str(data_root()), replace=True)
@@ -110,6 +111,19 @@ class RunSchema:
 
 
 ConfigStore.instance().store(name="run_schema", node=RunSchema)
+
+
+def experiment_config(name: str, overrides: list[str]) -> DictConfig:
+    """The composed configuration of paper experiment ``name`` (``experiments/NAME.yaml``) with ``overrides``
+    (used by ``elastic-bench-figure`` and ``elastic-bench-regress``)."""
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
+        return compose("config", overrides=[f"experiments={name}", *overrides])
+
+
+def quick_overrides(name: str) -> list[str]:
+    """The experiment's ``figure.quick`` overrides: its few-pairs variant that CI runs."""
+    cfg = experiment_config(name, [])
+    return list(cfg.figure.get("quick", [])) if cfg.figure else []
 
 
 def build(cfg: DictConfig, key: str):

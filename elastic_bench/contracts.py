@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 if TYPE_CHECKING:  # pragma: no cover
     import numpy as np
 
-    from elastic_bench.bases.basis import Basis
+    from elastic_bench.basis import Basis
     from elastic_bench.correspondence import Correspondence, PairInputs
     from elastic_bench.mesh import Mesh
 

@@ -21,13 +21,12 @@ import time
 from pathlib import Path
 
 import pandas as pd
-from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
 from elastic_bench.ablations import run_error_vs_k
-from elastic_bench.bases.cache import write_atomically
-from elastic_bench.config import build
-from elastic_bench.paths import conf_dir, experiments_dir, project_root
+from elastic_bench.io import write_atomically
+from elastic_bench.config import build, experiment_config, quick_overrides
+from elastic_bench.paths import experiments_dir, project_root
 from elastic_bench.render import render_comparison
 from elastic_bench.results import summary_table, write_csv
 from elastic_bench.store import RunStore, safe_name
@@ -38,17 +37,6 @@ PUBLISHED = ("results.csv", "curves.csv", "summary.md", "cumulative.png", "media
 
 def available() -> list[str]:
     return sorted(p.stem for p in experiments_dir().glob("*.yaml"))
-
-
-def experiment_config(name: str, overrides: list[str]) -> DictConfig:
-    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
-        return compose("config", overrides=[f"experiments={name}", *overrides])
-
-
-def quick_overrides(name: str) -> list[str]:
-    """The experiment's ``figure.quick`` overrides: its few-pairs variant that CI runs."""
-    cfg = experiment_config(name, [])
-    return list(cfg.figure.get("quick", [])) if cfg.figure else []
 
 
 def run_experiment(name: str, overrides: list[str], run_dir: Path) -> float:

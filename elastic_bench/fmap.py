@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
-from elastic_bench.bases.basis import Basis, BasisError
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.knn import nearest_neighbors
 
 MAX_CONDITION = 1e10

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
-from elastic_bench.bases.cache import mesh_digest, write_atomically
+from elastic_bench.io import mesh_digest, write_atomically
 from elastic_bench.geodesics import ExactGeodesics
 from elastic_bench.mesh import Mesh
 

@@ -33,7 +33,7 @@ import scipy.sparse.linalg as spl
 from scipy.sparse.csgraph import connected_components, dijkstra
 from threadpoolctl import threadpool_limits
 
-from elastic_bench.bases.cache import mesh_digest, write_atomically
+from elastic_bench.io import mesh_digest, write_atomically
 from elastic_bench.mesh import Mesh
 from elastic_bench.operators import SurfaceOperators, intrinsic_operators, mesh_operators
 

@@ -9,7 +9,7 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
-from elastic_bench.bases.basis import Basis
+from elastic_bench.basis import Basis
 from elastic_bench.correspondence import Correspondence, PairInputs
 
 

@@ -22,7 +22,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.ticker import PercentFormatter
 
-from elastic_bench.bases.cache import write_atomically
+from elastic_bench.io import write_atomically
 
 # (keywords matched against the label's lower-case alphanumeric tokens, palette); first match wins,
 # so "elastic zoomout" is elastic and "pyfm zoomout" is pyFM.

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from elastic_bench.bases.basis import Basis
+from elastic_bench.basis import Basis
 from elastic_bench.knn import nearest_neighbors
 from elastic_bench.mesh import Mesh
 from elastic_bench.refiners import make_converter

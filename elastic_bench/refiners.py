@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from elastic_bench import fmap as fm
-from elastic_bench.bases.basis import Basis, BasisError
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.correspondence import Correspondence
 from elastic_bench.knn import single_threaded_blas
 

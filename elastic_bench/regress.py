@@ -102,7 +102,7 @@ class SuiteMember:
         print(f"$ elastic-bench {' '.join(self.overrides)}", flush=True)
         if self.kind == "error_vs_k":
             from elastic_bench.ablations import run_error_vs_k
-            from elastic_bench.figures import experiment_config
+            from elastic_bench.config import experiment_config
 
             run_dir.mkdir(parents=True, exist_ok=True)
             run_error_vs_k(experiment_config(self.experiment, list(self.overrides[1:])), run_dir)
@@ -118,7 +118,7 @@ class SuiteMember:
 def load_suite(baselines: Path = BASELINES) -> dict[str, SuiteMember]:
     """Suite members from ``suite.yaml``: a list of overrides, or ``{experiment: NAME}`` for that paper
     experiment's quick variant (its ``figure.quick`` overrides)."""
-    from elastic_bench.figures import experiment_config, quick_overrides
+    from elastic_bench.config import experiment_config, quick_overrides
 
     suite = yaml.safe_load((baselines / "suite.yaml").read_text())
     members = {}

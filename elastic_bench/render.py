@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.textpath import TextPath
 
-from elastic_bench.bases.cache import write_atomically
+from elastic_bench.io import write_atomically
 from elastic_bench.mesh import Mesh
 
 LIGHT_DIRECTION = np.array([-0.35, 0.45, 1.0]) / np.linalg.norm([-0.35, 0.45, 1.0])  # camera frame

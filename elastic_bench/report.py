@@ -12,7 +12,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from elastic_bench.bases.cache import write_atomically
+from elastic_bench.io import write_atomically
 from elastic_bench.results import summary_table, write_csv, write_figures
 
 _HIDDEN_OVERRIDES = ("hydra/launcher", "hydra.", "threads", "cache.", "data_root")

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from elastic_bench.bases.cache import write_atomically
+from elastic_bench.io import write_atomically
 from elastic_bench.evaluate import curves_frame
 from elastic_bench.plots import plot_cumulative, plot_pair_medians
 from elastic_bench.store import RunStore

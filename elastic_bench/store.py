@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from elastic_bench.bases.cache import write_atomically
+from elastic_bench.io import write_atomically
 
 _SAFE = re.compile(r"[^A-Za-z0-9._=+-]+")
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from elastic_bench.bases.basis import Basis, BasisError
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.elastic import ElasticBasis, check_gram_rank, gram_condition
 from elastic_bench.bases.shell import shell_hessian

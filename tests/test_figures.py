@@ -58,7 +58,8 @@ def test_groups_and_their_tables():
 
 def test_pair_names_in_experiment_files_are_strings():
     """YAML reads 61__78 as the integer 6178: pair names in experiment files must stay strings."""
-    from elastic_bench.figures import available, experiment_config
+    from elastic_bench.config import experiment_config
+    from elastic_bench.figures import available
 
     for name in available():
         cfg = experiment_config(name, [])

@@ -9,7 +9,7 @@ import pytest
 
 from elastic_bench import fmap as fm
 from elastic_bench import initializers as init
-from elastic_bench.bases.basis import BasisError
+from elastic_bench.basis import BasisError
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
 from elastic_bench.correspondence import PairInputs

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from elastic_bench import fmap as fm
-from elastic_bench.bases.basis import Basis, BasisError
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis

@@ -10,6 +10,7 @@ this way, against 96 s to install the dependencies into the venv from the local 
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -35,12 +36,17 @@ def wheel_venv(tmp_path_factory) -> tuple[Path, dict]:
     tmp = tmp_path_factory.mktemp("wheel")
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     env["ELASTIC_BENCH_CACHE"] = str(tmp / "cache")
-    _run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp / "dist"), str(REPO_ROOT)], tmp, env)
+    # Built from a clean copy: a stale build/ folder in the checkout would carry removed modules along.
+    src = tmp / "src"
+    shutil.copytree(REPO_ROOT, src, symlinks=True, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "venv", "build", "dist", "outputs", "multirun", "results", "*.egg-info", "__pycache__", ".pytest_cache"))
+    _run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp / "dist"), str(src)], tmp, env)
     (wheel,) = (tmp / "dist").glob("elastic_bench-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert "elastic_bench/_conf/config.yaml" in names
     assert "elastic_bench/_conf/experiments/fig5_caricature.yaml" in names  # through conf/experiments -> ../experiments
     assert "elastic_bench/datasets/registry/faust_5k.txt" in names
+    assert "elastic_bench/basis.py" in names and "elastic_bench/bases/basis.py" not in names
     venv = tmp / "venv"
     if os.environ.get("ELASTIC_BENCH_WHEEL_DEPS") == "install":
         _run([sys.executable, "-m", "venv", str(venv)], tmp, env)

@@ -5,27 +5,18 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 import warnings
 from pathlib import Path
 
 import numpy as np
 
 from elastic_bench import __version__
-from elastic_bench.bases.basis import Basis
+from elastic_bench.basis import Basis
+from elastic_bench.io import mesh_digest, write_atomically
 from elastic_bench.mesh import Mesh
 from elastic_bench.paths import cache_root
 
 _ARRAYS = ("functions", "mass", "eigenvalues")
-
-
-def mesh_digest(mesh: Mesh) -> str:
-    """SHA-256 of the vertex and face arrays (dtype, shape and bytes)."""
-    h = hashlib.sha256()
-    for a in (mesh.vertices, mesh.faces):
-        h.update(f"{a.dtype}{a.shape}".encode())
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()
 
 
 def _payload_digest(arrays: dict) -> str:
@@ -33,28 +24,6 @@ def _payload_digest(arrays: dict) -> str:
     for name in _ARRAYS:
         h.update(np.ascontiguousarray(arrays[name]).tobytes())
     return h.hexdigest()
-
-
-def _umask_mode() -> int:
-    """0o666 less the process umask: the mode ``open()`` would give a new file (mkstemp gives 0600)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
-
-
-def write_atomically(path: Path, write) -> None:
-    """Call ``write(file_object)`` on a temporary file beside ``path`` and rename it into place, with the
-    permissions the umask gives new files."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-        os.chmod(tmp, _umask_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 class BasisCache:
