@@ -24,7 +24,7 @@ from elastic_bench.pipeline import Method, MethodError, Stage
 
 OmegaConf.register_new_resolver("eb.data_root", lambda: str(data_root()), replace=True)
 
-DIRNAME_LIMIT = 120  # characters of a run folder's name (the file system allows 255 bytes)
+DIRNAME_LIMIT = 200  # bytes of a run folder's name (file systems allow 255)
 
 
 def _short_hash(text: str) -> str:
@@ -36,7 +36,7 @@ def run_dirname(task: typing.Sequence[str], exclude_keys: typing.Sequence[str] =
     ``override_dirname`` (sorted ``key=value`` joined by commas, ``exclude_keys`` left out) when short
     and free of paths, as before. A value holding a path (``dataset.root=/a/b``) becomes its last
     component and a hash of the whole value (``dataset.root=b-1a2b3c4d``), and a name longer than
-    ``limit`` is cut and ends in ``~`` and a hash of the full name, so long pair lists stay within the
+    ``limit`` bytes is cut and ends in ``~`` and a hash of the full name, so long pair lists stay within the
     file system's limit and distinct overrides keep distinct folders."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
@@ -52,8 +52,8 @@ def run_dirname(task: typing.Sequence[str], exclude_keys: typing.Sequence[str] =
             value = f"{name}-{_short_hash(value)}" if name and "," not in value else f"~{_short_hash(value)}"
         items.append(key + sep + value)
     name = ",".join(items)
-    if len(name) > limit:
-        name = name[: limit - 9] + "~" + _short_hash(full)
+    if len(name.encode()) > limit:
+        name = name.encode()[: limit - 9].decode(errors="ignore") + "~" + _short_hash(full)
     return name
 
 

@@ -16,9 +16,9 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from elastic_bench import fmap as fm
-from elastic_bench.basis import Basis, BasisError
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.correspondence import Correspondence, PairInputs
 from elastic_bench.refiners import DirectConversion, make_converter
 

@@ -141,6 +141,9 @@ def main(argv=None) -> int:
     parser.add_argument("--run-dir", type=Path, help="compare existing runs in RUN_DIR/<name> instead of running")
     parser.add_argument("--baselines", type=Path, default=BASELINES)
     args = parser.parse_args(argv)
+    if not (args.baselines / "suite.yaml").is_file():
+        parser.error(f"no regression suite at {args.baselines / 'suite.yaml'}: the baselines are the repository's "
+                     "results/regression (not in the wheel); run from a checkout or pass --baselines PATH")
     suite = load_suite(args.baselines)
     names = args.only or list(suite)
     unknown = sorted(set(names) - set(suite))

@@ -23,8 +23,8 @@ from omegaconf import DictConfig, OmegaConf
 from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
-from elastic_bench.basis import BasisError
 from elastic_bench.bases.cache import BasisCache
+from elastic_bench.basis import BasisError
 from elastic_bench.config import (
     ConfigError, blas_threads, build, build_methods, build_self_check, check_types, unknown_keys, used_bases,
 )

@@ -198,7 +198,7 @@ def test_a_long_pair_list_gets_a_bounded_folder_name_with_a_hash(tmp_path):
     pairs = "pairs=[" + ",".join(f"tr_reg_{i:03d}__tr_reg_{i + 1:03d}" for i in range(80, 104)) + "]"
     run_dir, hydra_name = _run_dir(["dataset=faust_5k", pairs])
     name = Path(run_dir).name
-    assert len(hydra_name) > 255 and len(name) <= 120
+    assert len(hydra_name) > 255 and len(name.encode()) <= 200
     assert name.startswith("dataset=faust_5k,pairs=[tr_reg_080__tr_reg_081,") and name[-9] == "~"
     (tmp_path / name).mkdir()  # a name the file system takes
     other, _ = _run_dir(["dataset=faust_5k", pairs.replace("tr_reg_104]", "tr_reg_105]")])
@@ -211,3 +211,13 @@ def test_path_values_become_their_last_component_and_a_hash():
     assert Path(run_dir).parent == Path("outputs/default") and "/" not in name
     assert name.startswith("dataset.root=meshes-") and name.endswith(",dataset=folder")
     assert Path(_run_dir(["dataset=folder", "dataset.root=/c/meshes"])[0]).name != name
+
+
+def test_run_dirname_keeps_readable_names_and_bounds_bytes():
+    from elastic_bench.config import run_dirname
+
+    task = ["refiner.k_max=10", "method=lb", "dataset.target_vertices=400", "dataset.source_vertices=300",
+            "dataset.n_pairs=1", "bases.lb.k=20", "bases.elastic.k=20", "threads=1"]
+    assert run_dirname(task, ["threads"]) == ",".join(sorted(task[:-1]))  # 130 characters: as Hydra names it
+    name = run_dirname(["dataset.name='" + "é" * 300 + "'"])
+    assert len(name.encode()) <= 200 and name.startswith("dataset.name='é")

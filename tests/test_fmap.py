@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from elastic_bench import fmap as fm
-from elastic_bench.basis import Basis, BasisError
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.knn import nearest_neighbors
 from elastic_bench.mesh import Mesh
 from meshes import icosphere

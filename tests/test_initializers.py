@@ -9,9 +9,9 @@ import pytest
 
 from elastic_bench import fmap as fm
 from elastic_bench import initializers as init
-from elastic_bench.basis import BasisError
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
+from elastic_bench.basis import BasisError
 from elastic_bench.correspondence import PairInputs
 from elastic_bench.ground_truth import GroundTruth
 from elastic_bench.initializers import InitializerError

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from elastic_bench import fmap as fm
-from elastic_bench.basis import Basis, BasisError
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.correspondence import Correspondence
 from elastic_bench.ground_truth import GroundTruth
 from elastic_bench.mesh import load_mesh

@@ -50,3 +50,12 @@ def test_check_runs_every_member_and_ends_with_a_summary(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "== good" in out and "| good     | ok" in out and "| broken   | FAILED (FileNotFoundError" in out
     assert out.rstrip().splitlines()[-1].startswith("regression check: FAILED (1 of 2 members: broken)")
+
+
+def test_missing_baselines_are_a_one_line_error(tmp_path, capsys):
+    """A wheel install has no results/regression: the command says where the baselines are."""
+    from elastic_bench.regress import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["check", "--baselines", str(tmp_path)])
+    assert exit_.value.code == 2 and "not in the wheel" in capsys.readouterr().err

@@ -334,5 +334,5 @@ def test_long_pair_lists_and_path_overrides_get_bounded_run_folders(tmp_path):
     proc = run_app("dataset=folder", f"dataset.root={root}", cwd=tmp_path, check=False)
     assert "ConfigError" in proc.stderr or "Error" in proc.stderr
     folders = sorted(p.name for p in (tmp_path / "outputs" / "default").iterdir())
-    assert len(folders) == 2 and all(len(name) <= 120 for name in folders), folders
+    assert len(folders) == 2 and all(len(name.encode()) <= 200 for name in folders), folders
     assert any(name.startswith("dataset.root=meshes-") for name in folders), folders

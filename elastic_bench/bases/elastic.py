@@ -12,9 +12,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from elastic_bench.basis import Basis, BasisError
 from elastic_bench.bases.eigen import smallest_eigenpairs
 from elastic_bench.bases.shell import shell_hessian
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.mesh import MASS_KINDS, Mesh
 
 RIGID_MOTIONS = 6

@@ -7,8 +7,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from elastic_bench.basis import Basis, BasisError
 from elastic_bench.bases.eigen import smallest_eigenpairs
+from elastic_bench.basis import Basis, BasisError
 from elastic_bench.mesh import MASS_KINDS, Mesh
 
 
