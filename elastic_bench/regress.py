@@ -20,9 +20,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from elastic_bench.paths import REPO_ROOT
+from elastic_bench.paths import project_root
 
-BASELINES = REPO_ROOT / "results" / "regression"
+# Baselines are the checkout's (not shipped in the wheel: CI data, rewritten by ``update``); a wheel
+# install reads ./results/regression, or --baselines PATH.
+BASELINES = project_root() / "results" / "regression"
 BASELINE_FILES = ("results.csv", "curves.csv", "summary.md", "cumulative.png", "median.png")
 ABLATION_FILES = ("error_vs_k_mean.csv", "error_vs_k.png", "summary.md")
 
@@ -100,7 +102,7 @@ class SuiteMember:
         print(f"$ elastic-bench {' '.join(self.overrides)}", flush=True)
         if self.kind == "error_vs_k":
             from elastic_bench.ablations import run_error_vs_k
-            from elastic_bench.figures import experiment_config
+            from elastic_bench.config import experiment_config
 
             run_dir.mkdir(parents=True, exist_ok=True)
             run_error_vs_k(experiment_config(self.experiment, list(self.overrides[1:])), run_dir)
@@ -116,7 +118,7 @@ class SuiteMember:
 def load_suite(baselines: Path = BASELINES) -> dict[str, SuiteMember]:
     """Suite members from ``suite.yaml``: a list of overrides, or ``{experiment: NAME}`` for that paper
     experiment's quick variant (its ``figure.quick`` overrides)."""
-    from elastic_bench.figures import experiment_config, quick_overrides
+    from elastic_bench.config import experiment_config, quick_overrides
 
     suite = yaml.safe_load((baselines / "suite.yaml").read_text())
     members = {}
@@ -139,6 +141,9 @@ def main(argv=None) -> int:
     parser.add_argument("--run-dir", type=Path, help="compare existing runs in RUN_DIR/<name> instead of running")
     parser.add_argument("--baselines", type=Path, default=BASELINES)
     args = parser.parse_args(argv)
+    if not (args.baselines / "suite.yaml").is_file():
+        parser.error(f"no regression suite at {args.baselines / 'suite.yaml'}: the baselines are the repository's "
+                     "results/regression (not in the wheel); run from a checkout or pass --baselines PATH")
     suite = load_suite(args.baselines)
     names = args.only or list(suite)
     unknown = sorted(set(names) - set(suite))

@@ -303,13 +303,13 @@ def test_every_readme_running_command_passes_the_checks_before_work(shared_data,
     the point where the README's FAUST example used to fail on every pair after 80 s of bases."""
     from hydra import compose, initialize_config_dir
 
-    from elastic_bench.paths import REPO_ROOT
+    from elastic_bench.paths import conf_dir
     from elastic_bench.runner import Run
 
     commands = readme_running_commands()
     assert len(commands) >= 5 and ["dataset=faust_5k", "pairs=3"] in commands
     for overrides in commands:
-        with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+        with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
             cfg = compose("config", overrides=overrides)
         run = Run(cfg, tmp_path / "_".join(overrides or ["default"]))
         assert run.pairs and run.methods, overrides
@@ -322,3 +322,17 @@ def test_the_readme_faust_example_runs(shared_data, tmp_path):
     results = pd.read_csv(out / "results.csv")
     assert list(results["method"]) == ["lb"] and results["init"].item() == "DescriptorInit"
     assert results["mean_error"].item() < 0.3
+
+
+def test_long_pair_lists_and_path_overrides_get_bounded_run_folders(tmp_path):
+    """The run folder is created before the checks: a 24-pair list used to fail there with
+    ``OSError: [Errno 36] File name too long``, and ``dataset.root=/a/b`` made nested folders."""
+    pairs = "pairs=[" + ",".join(f"tr_reg_{i:03d}__tr_reg_{i + 1:03d}" for i in range(80, 104)) + "]"
+    proc = run_app(pairs, "dataset.n_pairs=1", cwd=tmp_path, check=False)
+    assert "File name too long" not in proc.stderr and "ConfigError" in proc.stderr, proc.stderr[-2000:]
+    root = tmp_path / "nowhere" / "meshes"
+    proc = run_app("dataset=folder", f"dataset.root={root}", cwd=tmp_path, check=False)
+    assert "ConfigError" in proc.stderr or "Error" in proc.stderr
+    folders = sorted(p.name for p in (tmp_path / "outputs" / "default").iterdir())
+    assert len(folders) == 2 and all(len(name.encode()) <= 200 for name in folders), folders
+    assert any(name.startswith("dataset.root=meshes-") for name in folders), folders
