@@ -1,4 +1,4 @@
-"""Time the bases: ``python -m elastic_bench.bench bases [--sizes 1k 5k 15k] [--k 150] [--repeat 1]``.
+"""Time the bases: ``python -m elastic_bench.bench bases [--sizes 1k 5k [15k]] [--k 150] [--repeat 1]``.
 
 Per mesh (unit area): shell Hessian assembly, elastic eigensolve and whole elastic basis (k modes), a bare
 ``scipy.sparse.linalg.eigsh(H, k + 6, M=Mbar, sigma=shift, which='LM')`` on the same assembled matrix and the
@@ -151,7 +151,8 @@ def _cell(name: str, value, decimals: int) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench bases", description=__doc__)
-    parser.add_argument("--sizes", nargs="+", choices=list(SIZES), default=list(SIZES), help="meshes to run")
+    parser.add_argument("--sizes", nargs="+", choices=list(SIZES), default=["1k", "5k"],
+                        help="meshes to run (default 1k 5k; add 15k for the caricature headA, several minutes)")
     parser.add_argument("--k", type=int, default=150, help="number of basis functions (elastic and LB)")
     parser.add_argument("--repeat", type=int, default=1, help="runs per timing; the best is printed")
     parser.add_argument("--data-root", type=Path, default=None, help="real data (default: $ELASTIC_BENCH_DATA or ../shared/data)")
