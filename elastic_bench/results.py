@@ -71,8 +71,10 @@ def write_figures(curves: pd.DataFrame, out_dir: Path, title: str) -> None:
     plot_pair_medians(curves[curves.curve == "pair_median"], out_dir / "median.png", title=title)
 
 
-def write_run_outputs(out_dir: Path, rows: list[dict], thresholds: np.ndarray, store: RunStore, failures: list[dict]) -> str:
-    """Write results.csv, curves.csv, the figures, summary.md (and failures.csv); return the summary text."""
+def write_run_outputs(out_dir: Path, rows: list[dict], thresholds: np.ndarray, store: RunStore, failures: list[dict],
+                      job: str | None = None) -> str:
+    """Write results.csv, curves.csv, the figures, summary.md (and failures.csv); return the summary text.
+    ``job`` (a sweep job's number and overrides) heads the summary, so parallel jobs' summaries are told apart."""
     if failures:
         write_csv(pd.DataFrame(failures), out_dir / "failures.csv")
     else:
@@ -85,6 +87,6 @@ def write_run_outputs(out_dir: Path, rows: list[dict], thresholds: np.ndarray, s
     write_csv(curves, out_dir / "curves.csv")
     dataset = results["dataset"].iloc[0]
     write_figures(curves, out_dir, title=f"{dataset} ({results['geodesics'].iloc[0]} geodesics)")
-    text = summary_markdown(results, len(failures))
+    text = (f"Sweep job {job}\n\n" if job else "") + summary_markdown(results, len(failures))
     write_atomically(out_dir / "summary.md", lambda fh: fh.write(text.encode()))
     return text

@@ -269,7 +269,9 @@ def run(cfg: DictConfig) -> float:
     (out_dir / "config_resolved.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     failures = run_.execute()
     rows = run_.store.rows(run_.digests)
-    summary = write_run_outputs(out_dir, rows, run_.thresholds, run_.store, failures)
+    job = (f"{hydra_cfg.job.num}: {hydra_cfg.job.override_dirname or '(no overrides)'}"
+           if hydra_cfg.mode == RunMode.MULTIRUN else None)
+    summary = write_run_outputs(out_dir, rows, run_.thresholds, run_.store, failures, job)
     print(summary)
     print(f"results: {out_dir} (results.csv, summary.md, curves.csv, cumulative.png, median.png)", flush=True)
     if run_.interrupted:

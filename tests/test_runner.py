@@ -139,6 +139,9 @@ def test_multirun_with_parallel_launchers(tmp_path, launcher):
     assert all("method=lb" in j.name for j in jobs)  # readable sub-folders named by the overrides
     finals = [pd.read_csv(j / "results.csv")["k_final"].iloc[0] for j in jobs]
     assert finals == [10, 20]
+    headings = [(j / "summary.md").read_text().splitlines()[0] for j in jobs]  # each summary names its job
+    assert headings[0].startswith("Sweep job 0: ") and headings[0].endswith("refiner.k_max=10")
+    assert headings[1].startswith("Sweep job 1: ") and headings[1].endswith("refiner.k_max=20")
 
 
 def test_sweep_survives_a_failing_job(tmp_path):
