@@ -125,6 +125,9 @@ def _new_figure(ncols: int = 1) -> Figure:
     return Figure(figsize=(FIGSIZE[0] * ncols, FIGSIZE[1]), dpi=DPI, layout="constrained")
 
 
+LEGEND_INSIDE = 6  # more curves than this get their legend beside the axes
+
+
 def _fraction_figure(curves, x: str, xlabel: str, ylabel: str, title, what: str) -> Figure:
     frame = _check_frame(curves, x, "fraction", what, fraction=True)
     methods = _methods(frame)
@@ -140,7 +143,11 @@ def _fraction_figure(curves, x: str, xlabel: str, ylabel: str, title, what: str)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.35, linewidth=0.6)
-    ax.legend(loc="lower right", frameon=True, fontsize="small")
+    if len(methods) <= LEGEND_INSIDE:
+        ax.legend(loc="lower right", frameon=True, fontsize="small")
+    else:  # many curves (reports over sweeps): one column beside the axes, in smaller type
+        fig.set_figwidth(fig.get_figwidth() * 1.6)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False, fontsize="x-small")
     if title:
         ax.set_title(title)
     return fig

@@ -1,7 +1,10 @@
 """``elastic-bench-report DIR [DIR ...]``: aggregate runs or sweeps into one table and comparison figures.
 
 Every folder below the given ones that holds a ``results.csv`` is a run. Methods are labelled by
-their method name plus the run's Hydra overrides where more than one run is aggregated."""
+their method name plus the run's Hydra overrides where more than one run is aggregated; overrides that
+only select pairs (``pairs=``) are left out, so runs of one method over different pairs (per-pair jobs,
+shards) are one method, whose curves are the runs' curves pooled (weighted by points, or by pairs for the
+pair-median curve)."""
 
 from __future__ import annotations
 
@@ -15,7 +18,7 @@ import yaml
 from elastic_bench.io import write_atomically
 from elastic_bench.results import summary_table, write_csv, write_figures
 
-_HIDDEN_OVERRIDES = ("hydra/launcher", "hydra.", "threads", "cache.", "data_root")
+_HIDDEN_OVERRIDES = ("hydra/launcher", "hydra.", "threads", "cache.", "data_root", "pairs=")
 
 
 def find_runs(paths: list[Path]) -> list[Path]:
@@ -25,27 +28,38 @@ def find_runs(paths: list[Path]) -> list[Path]:
     return runs
 
 
-def run_overrides(run: Path) -> str:
-    """The run's Hydra overrides as a short label, e.g. ``refiner.k_max=50 bases.elastic.bending_weight=1e-05``."""
+def run_overrides(run: Path) -> list[str]:
+    """The run's Hydra overrides that tell it apart, e.g. ``["refiner.k_max=50"]`` (bookkeeping ones left out)."""
     path = run / ".hydra" / "overrides.yaml"
     overrides = yaml.safe_load(path.read_text()) if path.exists() else []
-    return " ".join(o for o in overrides or [] if not o.startswith(_HIDDEN_OVERRIDES))
+    return [o for o in overrides or [] if not o.startswith(_HIDDEN_OVERRIDES)]
 
 
 def load_runs(runs: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
     """All runs' per-pair rows and curves, with a ``label`` column that tells methods of different runs apart."""
     results, curves = [], []
-    labelled = len(runs) > 1
+    overrides = {run: run_overrides(run) for run in runs}
+    shared = set.intersection(*(set(o) for o in overrides.values()))  # common to every run: no label
     for run in runs:
-        suffix = run_overrides(run) if labelled else ""
-        suffix = suffix or (run.name if labelled else "")
+        suffix = " ".join(o for o in overrides[run] if o not in shared)
         rows = pd.read_csv(run / "results.csv").assign(run=str(run))
         rows["label"] = rows["method"] + (f" [{suffix}]" if suffix else "")
         results.append(rows)
         run_curves = pd.read_csv(run / "curves.csv")
-        labels = rows.drop_duplicates("method").set_index("method")["label"]
-        curves.append(run_curves.assign(method=run_curves["method"].map(labels)))
-    return pd.concat(results, ignore_index=True), pd.concat(curves, ignore_index=True)
+        per_method = rows.groupby("method").agg(label=("label", "first"), points=("n_points", "sum"), pairs=("pair", "nunique"))
+        run_curves = run_curves.merge(per_method, left_on="method", right_index=True)
+        run_curves["weight"] = run_curves["points"].where(run_curves["curve"] == "cumulative", run_curves["pairs"])
+        curves.append(run_curves.assign(method=run_curves["label"]).drop(columns=["label", "points", "pairs"]))
+    return pd.concat(results, ignore_index=True), pooled_curves(pd.concat(curves, ignore_index=True))
+
+
+def pooled_curves(curves: pd.DataFrame) -> pd.DataFrame:
+    """One curve per (method label, curve kind): the runs' fractions averaged with their weights, which is
+    the curve of the pooled points (cumulative) or pairs (pair median) on the same threshold grid."""
+    curves = curves.assign(weighted=curves["fraction"] * curves["weight"])
+    keys = ["method", "curve", "threshold"] + [c for c in ("geodesics",) if c in curves]
+    pooled = curves.groupby(keys, sort=False, as_index=False)[["weighted", "weight"]].sum()
+    return pooled.assign(fraction=pooled["weighted"] / pooled["weight"]).drop(columns=["weighted", "weight"])
 
 
 def write_report(paths: list[Path], out: Path) -> str:
@@ -67,8 +81,10 @@ def main(argv=None) -> int:
     parser.add_argument("paths", nargs="+", type=Path, help="run or sweep folders")
     parser.add_argument("--out", type=Path, help="output folder (default: <first path>/report)")
     args = parser.parse_args(argv)
+    out = args.out or args.paths[0] / "report"
     try:
-        print(write_report(args.paths, args.out or args.paths[0] / "report"))
+        print(write_report(args.paths, out))
+        print(f"report: {out} (results.csv, summary.md, curves.csv, cumulative.png, median.png)")
     except FileNotFoundError as exc:
         print(f"elastic-bench-report: {exc}", file=sys.stderr)
         return 2

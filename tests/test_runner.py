@@ -165,6 +165,24 @@ def test_report_aggregates_runs(default_run, tmp_path):
     assert "elastic" in text and "lb" in text
 
 
+def test_report_pools_runs_of_one_method_over_different_pairs(default_run, tmp_path, capsys):
+    """Per-pair jobs of one method are one method in the report, with the curves of the pooled pairs."""
+    from elastic_bench.report import main as report_main
+
+    out, _ = default_run
+    for pair in ("pair00", "pair01"):
+        run_app(*SMALL, "method=lb", f"pairs=[{pair}]", f"hydra.run.dir={tmp_path / 'jobs' / pair}", cwd=tmp_path)
+    assert report_main([str(tmp_path / "jobs")]) == 0
+    assert f"report: {tmp_path / 'jobs' / 'report'}" in capsys.readouterr().out
+    pooled = pd.read_csv(tmp_path / "jobs" / "report" / "curves.csv")
+    assert set(pooled["method"]) == {"lb"}
+    whole = pd.read_csv(out / "curves.csv")
+    for curve in ("cumulative", "pair_median"):
+        a = pooled[pooled.curve == curve].sort_values("threshold")["fraction"].to_numpy()
+        b = whole[(whole.method == "lb") & (whole.curve == curve)].sort_values("threshold")["fraction"].to_numpy()
+        np.testing.assert_allclose(a, b, atol=1e-12)
+
+
 def test_regression_check_flags_a_perturbed_baseline(default_run, tmp_path):
     out, _ = default_run
     assert (compare(out, out)["verdict"] == "ok").all()
