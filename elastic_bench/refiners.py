@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from elastic_bench import fmap as fm
+from elastic_bench import progress
 from elastic_bench.basis import Basis, BasisError
 from elastic_bench.correspondence import Correspondence
 from elastic_bench.knn import single_threaded_blas
@@ -153,6 +154,7 @@ class ZoomOut:
                 now = time.perf_counter()
                 history.append({"step": "zoomout", "k": k, "seconds": now - t0})
                 t0 = now
+                progress.report(f"ZoomOut k={k}/{self.k_max}")
         history[-1]["final"] = True
         return Correspondence(p2p, fmap, basis1.kind, history)
 

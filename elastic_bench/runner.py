@@ -34,6 +34,7 @@ from elastic_bench.geodesics import GeodesicCache, GeodesicError
 from elastic_bench.ground_truth import GroundTruthError
 from elastic_bench.initializers import InitializerError
 from elastic_bench.mesh import MeshError
+from elastic_bench import progress
 from elastic_bench.paths import conf_dir
 from elastic_bench.pipeline import MethodError, run_method
 from elastic_bench.results import write_run_outputs
@@ -186,7 +187,8 @@ class Run:
         for method in methods:
             self.stage(f"{pair_name}: method {method.label}, then evaluation")
             try:
-                self.run_method_on_pair(method, pair, bases, basis_seconds, deviation)
+                with progress.listening(lambda text, m=method.label: self.stage(f"{pair_name}: {m}: {text}")):
+                    self.run_method_on_pair(method, pair, bases, basis_seconds, deviation)
             except Exception as exc:  # one failing method must not lose the others
                 failures.append(_failure(pair_name, method.label, exc))
 
@@ -235,7 +237,9 @@ class Run:
         skipped = len(self.pairs) - len(todo)
         if skipped:
             log.info("%d of %d pairs already done in %s; skipping them", skipped, len(self.pairs), self.out_dir)
-        bar = tqdm(todo, desc=f"{self.dataset.name}", unit="pair", disable=not todo)
+        # Quiet when the log asks for warnings only (e.g. hydra.job_logging.root.level=WARNING).
+        quiet = not log.isEnabledFor(logging.INFO)
+        bar = tqdm(todo, desc=f"{self.dataset.name}", unit="pair", disable=not todo or quiet)
         with threadpool_limits(self.threads), bar:
             self.progress = bar
             try:

@@ -62,11 +62,19 @@ def test_run_writes_every_output_with_sensible_numbers(default_run):
     assert stored["p2p"].dtype.kind == "i" and stored["errors"].size == results["n_points"].iloc[0]
     assert "synthetic" in proc.stdout and "| lb" in proc.stdout  # the printed summary
     assert "pair01: elastic basis, k=20" in proc.stderr and "pair01: method lb_then_elastic" in proc.stderr  # stages
+    assert "pair01: elastic: ZoomOut k=20/20" in proc.stderr  # ZoomOut's sizes within a method
     assert (out / "cumulative.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     umask = os.umask(0)
     os.umask(umask)
     for written in (out / "results.csv", stored_path := next((out / "pairs" / "lb").glob("*.npz"))):
         assert stat.S_IMODE(written.stat().st_mode) == 0o666 & ~umask, stored_path  # not mkstemp's 0600
+
+
+def test_progress_is_quiet_when_the_log_asks_for_warnings_only(tmp_path):
+    proc = run_app(*SMALL, "dataset.n_pairs=1", "method=lb", "hydra.job_logging.root.level=WARNING",
+                   f"hydra.run.dir={tmp_path / 'quiet'}", cwd=tmp_path)
+    assert "pair/s" not in proc.stderr and "ZoomOut k=" not in proc.stderr
+    assert (tmp_path / "quiet" / "results.csv").is_file()
 
 
 def test_a_map_scores_the_same_alone_and_among_other_methods(default_run, tmp_path):
