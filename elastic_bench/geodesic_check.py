@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
-from elastic_bench.io import mesh_digest, write_atomically
-from elastic_bench.geodesics import ExactGeodesics
+from elastic_bench.geodesics import ExactGeodesics, GeodesicCache
+from elastic_bench.io import write_atomically
 from elastic_bench.mesh import Mesh
 
 
@@ -70,7 +70,7 @@ class SelfCheck:
     """Per-mesh check of the run's judge against exact geodesics at ``sources`` fixed vertices.
 
     ``sources=0`` switches it off (the column reads NaN). Results are cached under ``root`` (when given)
-    as ``<mesh digest>-<backend>-<sources>.json``."""
+    as ``<GeodesicCache key of mesh and backend>-<sources>.json``."""
 
     sources: int = 3
     bound: float = 0.03
@@ -102,8 +102,7 @@ class SelfCheck:
     def _measure(self, backend, mesh: Mesh, root: Path | None) -> Deviation:
         path = None
         if root is not None:
-            name = "".join(ch if ch.isalnum() or ch in "._=-" else "_" for ch in backend.name)
-            path = Path(root) / f"{mesh_digest(mesh)[:24]}-{name}-{self.sources}.json"
+            path = Path(root) / f"{GeodesicCache.key(backend, mesh)}-{self.sources}.json"
             try:
                 stored = json.loads(path.read_text())
                 return Deviation(float(stored["relative_l1"]), float(stored["min_distance"]), tuple(stored["sources"]))
