@@ -4,7 +4,7 @@
 
 RUN is an ``elastic-bench`` run folder (its ``results.csv``, or for a run stopped early the rows of its
 finished pairs) or a folder with a ``results.csv``; FIGURE is a published figure folder
-(``results/fig7_faust``). The figure's methods are kept on RUN's pairs only (a subset stays a subset: OUT
+(``results/fig7_faust_wks``). The figure's methods are kept on RUN's pairs only (a subset stays a subset: OUT
 should say so), a method of RUN replaces the figure's method of that name, and both must have the same judge.
 Writes in OUT:
 
@@ -30,7 +30,7 @@ from elastic_bench.plots import plot_cumulative, plot_pair_medians
 from elastic_bench.scores import cumulative_curve, default_thresholds
 from elastic_bench.store import RunStore
 
-FAILURE = 0.2  # a failed pair: mean error above 0.2 (as in results/fig7_faust)
+FAILURE = 0.2  # a failed pair: mean error above 0.2 (as in results/fig7_faust_wks)
 VERY_ACCURATE = 0.0125  # a very accurate pair: median error at most 0.0125 (the pair-median plot's first step past 0.01)
 _SCORES = ("mean_error", "mean_error@held_out")
 
@@ -115,7 +115,7 @@ def write(run: Path, figure: Path, out: Path, curve: str = "cumulative") -> pd.D
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m elastic_bench.beside", description=__doc__.split("\n\n")[0])
     parser.add_argument("run", type=Path, help="run folder, or a folder with a results.csv")
-    parser.add_argument("figure", type=Path, help="published figure folder, e.g. results/fig7_faust")
+    parser.add_argument("figure", type=Path, help="published figure folder, e.g. results/fig7_faust_wks")
     parser.add_argument("out", type=Path)
     parser.add_argument("--curve", choices=["cumulative", "pair_median"], default="cumulative")
     args = parser.parse_args(argv)

@@ -22,6 +22,7 @@ from elastic_bench.basis import Basis, BasisError
 from elastic_bench.correspondence import Correspondence, PairInputs
 from elastic_bench.convert import make_converter
 from elastic_bench.knn import single_threaded_blas
+from elastic_bench.oriented_fmap import MODES, oriented_fmap
 from elastic_bench.validation import check_k, landmark_pairs, vertex_map
 
 
@@ -241,20 +242,13 @@ class DescriptorInit:
     def needs(self) -> tuple[str, ...]:
         return ("landmarks",) if self.landmarks else ()
 
-    def _lb(self, basis: Basis, mesh) -> tuple[Basis, bool]:
-        need = max(self.k, self.k_descriptors)
-        own = basis.kind == "lb" and basis.n_channels == 1 and basis.k >= need and not basis.params.get("drop_constant", False)
-        if own:
-            return basis, True
-        return (self.cache or BasisCache()).get(LaplaceBeltramiBasis(k=need), mesh), False
-
     def __call__(self, pair: PairInputs, basis1: Basis, basis2: Basis) -> Correspondence:
         from pyFM.functional import FunctionalMapping
 
         t0 = time.perf_counter()
         landmarks = pair_landmarks(pair, "DescriptorInit") if self.landmarks else None
-        lb1, own1 = self._lb(basis1, pair.source)
-        lb2, own2 = self._lb(basis2, pair.target)
+        need = max(self.k, self.k_descriptors)
+        (lb1, own1), (lb2, own2) = (_lb_basis(b, mesh, need, self.cache) for b, mesh in ((basis1, pair.source), (basis2, pair.target)))
         # pyFM's mesh1 is our target and its mesh2 our source: then its FM_12 (k2 x k1) is our C12.
         model = FunctionalMapping(_pyfm_mesh(pair.target, lb2), _pyfm_mesh(pair.source, lb1))
         model.preprocess(
@@ -279,6 +273,60 @@ class DescriptorInit:
         if own1 and own2:
             return Correspondence(p2p, fmap, basis1.tag, history)
         return Correspondence(p2p, history=history)
+
+
+@dataclass(frozen=True)
+class OrientedDescriptorInit:
+    """The BCICP collections' own initial maps (Ren et al. 2018): a k x k LB functional map from projected
+    WKS descriptors, descriptor and Laplacian commutativity and the orientation-preserving (``mode:
+    direct``) or -reversing (``symmetric``) term, written in :mod:`elastic_bench.oriented_fmap`, then
+    converted to a vertex map (Eq. 14). Defaults are the release's TOSCA values; it used
+    ``energy_step: 10`` on FAUST. LB bases as in :class:`DescriptorInit`."""
+
+    k: int = 50
+    mode: str = "direct"
+    n_energies: int = 100
+    energy_step: int = 20
+    a: float = 0.1
+    b: float = 1.0
+    c: float = 0.1
+    beta: float = 0.1
+    cache: BasisCache | None = field(default=None, repr=False, compare=False)  # the run's (not a config key)
+    needs = ()
+
+    def __post_init__(self):
+        _positive_k(self.k, "OrientedDescriptorInit")
+        if self.mode not in MODES:
+            raise InitializerError(f"OrientedDescriptorInit: mode must be one of {MODES}, got {self.mode!r}")
+        if not (self.n_energies >= 1 and 1 <= self.energy_step <= self.n_energies):
+            raise InitializerError(f"OrientedDescriptorInit: need n_energies >= energy_step >= 1, got "
+                                   f"{self.n_energies} and {self.energy_step}")
+
+    @property
+    def basis_k(self) -> int:
+        return self.k
+
+    def __call__(self, pair: PairInputs, basis1: Basis, basis2: Basis) -> Correspondence:
+        t0 = time.perf_counter()
+        (lb1, own1), (lb2, own2) = (_lb_basis(b, mesh, self.k, self.cache) for b, mesh in ((basis1, pair.source), (basis2, pair.target)))
+        spectral = [(lb.functions[:, 0, :self.k], lb.eigenvalues[:self.k], lb.mass) for lb in (lb1, lb2)]
+        # our C12 pulls target functions back to the source: the release's map from the target to the source
+        fmap = oriented_fmap(pair.target, spectral[1], pair.source, spectral[0], self.mode, self.n_energies,
+                             self.energy_step, self.a, self.b, self.c, self.beta)
+        p2p = fm.orthonormal_vertex_map(fmap, lb1, lb2)
+        history = [{"step": f"oriented_descriptors({self.mode})", "k": self.k, "seconds": time.perf_counter() - t0, "final": True}]
+        if own1 and own2:
+            return Correspondence(p2p, fmap, basis1.tag, history)
+        return Correspondence(p2p, history=history)
+
+
+def _lb_basis(basis: Basis, mesh, need: int, cache: BasisCache | None) -> tuple[Basis, bool]:
+    """The stage's own basis and True when it is a scalar LB basis with the constant function and at least
+    ``need`` functions; else an LB basis of ``need`` functions from ``cache`` (or a private one) and False."""
+    own = basis.kind == "lb" and basis.n_channels == 1 and basis.k >= need and not basis.params.get("drop_constant", False)
+    if own:
+        return basis, True
+    return (cache or BasisCache()).get(LaplaceBeltramiBasis(k=need), mesh), False
 
 
 def _pyfm_mesh(mesh, lb: Basis):

@@ -1,20 +1,25 @@
-"""The orientation terms of the descriptor initializer, checked against the dataset's own maps.
+"""The orientation terms of the descriptor initializers, checked against the dataset's own maps.
 
 ``python -m elastic_bench.orientation_check [--pairs N] [--tune-pairs N]`` writes
-``results/orientation_check/`` (``tuning.csv``, ``validation.csv``, ``README.md``, ``distributions.png``):
+``results/orientation_check/`` (``tuning.csv``, ``release_tuning.csv``, ``validation.csv``,
+``published_energy.csv``, ``README.md``, ``distributions.png``). Two implementations of Ren et al.
+2018's term: pyFM's (``FunctionalMapping.fit(w_orient, orient_reversing)`` in
+:class:`~elastic_bench.initializers.DescriptorInit`) and the BCICP release's objective
+(:class:`~elastic_bench.initializers.OrientedDescriptorInit`, :mod:`elastic_bench.oriented_fmap`).
 
-1. **Tuning** of ``w_orient`` on FAUST pairs that are *not* in ``test_pairs.txt`` (seeded draw from
-   the 4950 possible pairs): the orientation-preserving term against the direct ground truth, the
-   reversing one against the symmetric ground truth.
-2. **Validation** with the chosen weight, on seeded test pairs, against the BCICP dataset's published
-   initial maps on the same pairs and the same metric: ours preserving vs ``WKSini_direct`` on TOSCA
-   (direct ground truth); ours reversing vs ``WKSini_symm`` on TOSCA and FAUST (symmetric ground truth).
-   Distributions of the per-pair mean error are compared (quantiles, share of pairs under 0.05 and 0.1),
-   not one mean.
+1. **Tuning** on FAUST pairs that are *not* in ``test_pairs.txt`` (seeded draw from the 4950 possible
+   pairs): pyFM's ``w_orient``, the preserving term against the direct ground truth and the reversing
+   one against the symmetric ground truth; the release objective (no weight to tune) on the same
+   pairs. Fig. 7's initializer is the preserving variant with the lower direct error there.
+2. **Validation** on seeded test pairs, against the BCICP dataset's published initial maps on the same
+   pairs and the same metric: ``WKSini_direct`` on TOSCA (direct ground truth), ``WKSini_symm`` on
+   TOSCA and FAUST (symmetric ground truth). Distributions of the per-pair mean error are compared
+   (quantiles, share of pairs under 0.05 and 0.1), not one mean.
+3. **Diagnosis:** the release energy of each published map against the energy of the objective's
+   minimizer (are the published maps minimizers of it?).
 
-The term is Ren et al. 2018's (through pyFM's ``FunctionalMapping.fit(w_orient, orient_reversing)``,
-see :class:`elastic_bench.initializers.DescriptorInit`). Errors: geodesic distance on the target
-divided by sqrt(area), at every ``.vts`` point, with the run's default judge.
+Errors: geodesic distance on the target divided by sqrt(area), at every ``.vts`` point, with the run's
+default judge.
 """
 
 from __future__ import annotations
@@ -33,7 +38,8 @@ from elastic_bench.datasets import BCICPDataset
 from elastic_bench.datasets.base import read_pair_list
 from elastic_bench.evaluate import point_errors
 from elastic_bench.geodesics import GeodesicCache, HeatGeodesics
-from elastic_bench.initializers import DescriptorInit
+from elastic_bench.initializers import DescriptorInit, OrientedDescriptorInit
+from elastic_bench.oriented_fmap import minimize, oriented_energy
 from elastic_bench.io import write_atomically
 from elastic_bench.paths import data_root, project_root
 from elastic_bench.results import write_csv
@@ -42,6 +48,8 @@ WEIGHTS = (0.0, 0.01, 0.1, 1.0)
 QUANTILES = (0.1, 0.25, 0.5, 0.75, 0.9)
 SEED = 2023
 K_INIT = 20  # the Fig. 7 initialization's size
+RELEASE = {"release direct": "direct", "release symmetric": "symmetric"}
+TOSCA_ENERGY_STEP, FAUST_ENERGY_STEP = 20, 10  # the release README's values per collection
 LB_K = 150   # the Fig. 7 LB bases' size
 
 
@@ -76,15 +84,16 @@ class Scorer:
         """The Fig. 7 runs' LB bases (k = 150, cached), of which the initializer uses the first k_descriptors."""
         return [self.bases.get(LaplaceBeltramiBasis(k=LB_K), mesh) for mesh in (pair.source, pair.target)]
 
-    @staticmethod
-    def ours(pair, lb, w_orient: float, reversing: bool) -> np.ndarray:
-        init = DescriptorInit(k=K_INIT, landmarks=False, w_orient=w_orient, orient_reversing=reversing)
-        return init(pair.inputs(), *lb).p2p
+
+
+def pyfm_init(w_orient: float, reversing: bool) -> DescriptorInit:
+    """The Fig. 7 descriptor initializer (through pyFM) with the orientation term of weight ``w_orient``."""
+    return DescriptorInit(k=K_INIT, landmarks=False, w_orient=w_orient, orient_reversing=reversing)
 
 
 def run_maps(scorer: Scorer, dataset: BCICPDataset, variants: dict, label: str) -> pd.DataFrame:
-    """Rows (pair, variant, error_direct, error_symmetric) for ``variants``: name -> (w, reversing) for
-    ours, or name -> a published map folder."""
+    """Rows (pair, variant, error_direct, error_symmetric) for ``variants``: name -> an initializer of ours,
+    or name -> a published map folder."""
     published = {name: BCICPDataset(dataset.root, pairs=dataset.pairs, within_class=dataset.within_class, maps=folder)
                  for name, folder in variants.items() if isinstance(folder, str)}
     rows = []
@@ -95,7 +104,7 @@ def run_maps(scorer: Scorer, dataset: BCICPDataset, variants: dict, label: str) 
             if isinstance(spec, str):  # read the map only: the meshes are loaded already
                 p2p = published[variant].published_map(spec_of_pair, pair.source.n_vertices, pair.target.n_vertices)
             else:
-                p2p = scorer.ours(pair, lb, *spec)
+                p2p = spec(pair.inputs(), *lb).p2p
             rows.append({"dataset": dataset.name, "pair": name, "variant": variant, **scorer.score(pair, p2p)})
     return pd.DataFrame(rows)
 
@@ -122,9 +131,10 @@ def choose_weight(tuning: pd.DataFrame) -> float:
 def plot_distributions(validation: pd.DataFrame, path: Path) -> None:
     import matplotlib.pyplot as plt
 
-    panels = [("tosca_iso_5k", "error_direct", ["ours preserving", "published WKSini_direct", "ours w=0"]),
-              ("tosca_iso_5k", "error_symmetric", ["ours reversing", "published WKSini_symm"]),
-              ("faust_5k", "error_symmetric", ["ours reversing", "published WKSini_symm"])]
+    panels = [("tosca_iso_5k", "error_direct", ["pyFM preserving", "release direct", "published WKSini_direct", "pyFM w=0"]),
+              ("tosca_iso_5k", "error_symmetric", ["pyFM reversing", "release symmetric", "published WKSini_symm"]),
+              ("faust_5k", "error_symmetric", ["pyFM reversing", "release symmetric", "published WKSini_symm"]),
+              ("faust_5k", "error_direct", ["pyFM preserving", "release direct"])]
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4), constrained_layout=True)
     for ax, (dataset, column, variants) in zip(axes, panels):
         for variant in variants:
@@ -138,6 +148,30 @@ def plot_distributions(validation: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
+def release_init(mode: str, energy_step: int) -> OrientedDescriptorInit:
+    """The BCICP release's objective (:mod:`elastic_bench.oriented_fmap`) with its values for a dataset."""
+    return OrientedDescriptorInit(mode=mode, energy_step=energy_step)
+
+
+def energy_ratio(scorer: Scorer, dataset: BCICPDataset, folder: str, init: OrientedDescriptorInit) -> pd.DataFrame:
+    """Per pair: the release energy of a published map's functional map (its pull-back of the target's first
+    k LB functions, projected onto the source's) over the energy of the release objective's minimizer. A
+    published map that minimizes that objective gives 1 or less (its vertex map rounds the minimizer)."""
+    published = BCICPDataset(dataset.root, pairs=dataset.pairs, within_class=dataset.within_class, maps=folder)
+    rows = []
+    for name in dataset.pair_names():
+        pair = dataset.load_pair(name)
+        p2p = published.published_map(dataset.spec(name), pair.source.n_vertices, pair.target.n_vertices)
+        lb1, lb2 = (lb.truncate(init.k) for lb in scorer.lb(pair))
+        spectral = [(lb.functions[:, 0, :], lb.eigenvalues, lb.mass) for lb in (lb1, lb2)]
+        energy, first = oriented_energy(pair.target, spectral[1], pair.source, spectral[0], init.mode,
+                                        init.n_energies, init.energy_step, init.a, init.b, init.c, init.beta)
+        pulled = spectral[0][0].T @ (spectral[0][2][:, None] * spectral[1][0][p2p])
+        rows.append({"dataset": dataset.name, "pair": name, "published": folder,
+                     "energy_ratio": energy.energy(pulled) / energy.energy(minimize(energy, first))})
+    return pd.DataFrame(rows)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m elastic_bench.orientation_check", description=__doc__.split("\n\n")[0])
     parser.add_argument("--pairs", type=int, default=16, help="seeded test pairs per dataset for the validation")
@@ -149,42 +183,78 @@ def main(argv=None) -> int:
     scorer = Scorer()
 
     tune_set = BCICPDataset(faust_root, pairs=tuning_pairs(faust_root, args.tune_pairs), name="faust_5k (not test pairs)")
-    variants = {f"w={w} {'reversing' if r else 'preserving'}": (w, r) for w in WEIGHTS for r in (False, True) if w or not r}
-    tuning = run_maps(scorer, tune_set, variants, "tuning")
+    grid = {f"w={w} {'reversing' if r else 'preserving'}": pyfm_init(w, r) for w in WEIGHTS for r in (False, True) if w or not r}
+    tuning = run_maps(scorer, tune_set, grid, "tuning")
     spec = tuning["variant"].str.extract(r"w=(?P<w_orient>[\d.]+) (?P<kind>\w+)")
     tuning = tuning.assign(w_orient=spec.w_orient.astype(float), reversing=spec.kind == "reversing")
     tuning = pd.concat([tuning, tuning[tuning.w_orient == 0].assign(reversing=True)], ignore_index=True)  # w=0: both
     write_csv(tuning, args.out / "tuning.csv")
     w = choose_weight(tuning)
     print(f"chosen w_orient = {w}")
+    release_tuning = run_maps(scorer, tune_set, {name: release_init(mode, FAUST_ENERGY_STEP) for name, mode in RELEASE.items()},
+                              "release on the tuning pairs")
+    write_csv(release_tuning, args.out / "release_tuning.csv")
 
-    ours = {"ours preserving": (w, False), "ours reversing": (w, True), "ours w=0": (0.0, False)}
     tosca = BCICPDataset(tosca_root, pairs=seeded_test_pairs(tosca_root, args.pairs), within_class=True, name="tosca_iso_5k")
     faust = BCICPDataset(faust_root, pairs=seeded_test_pairs(faust_root, args.pairs), name="faust_5k")
+    pyfm = {"pyFM preserving": pyfm_init(w, False), "pyFM reversing": pyfm_init(w, True)}
     validation = pd.concat([
-        run_maps(scorer, tosca, {**ours, "published WKSini_direct": "WKSini_direct", "published WKSini_symm": "WKSini_symm"}, "tosca"),
-        run_maps(scorer, faust, {"ours reversing": (w, True), "ours preserving": (w, False), "published WKSini_symm": "WKSini_symm"}, "faust"),
+        run_maps(scorer, tosca, {**pyfm, "pyFM w=0": pyfm_init(0.0, False),
+                                 **{name: release_init(mode, TOSCA_ENERGY_STEP) for name, mode in RELEASE.items()},
+                                 "published WKSini_direct": "WKSini_direct", "published WKSini_symm": "WKSini_symm"}, "tosca"),
+        run_maps(scorer, faust, {**pyfm, **{name: release_init(mode, FAUST_ENERGY_STEP) for name, mode in RELEASE.items()},
+                                 "published WKSini_symm": "WKSini_symm"}, "faust"),
     ], ignore_index=True)
     write_csv(validation, args.out / "validation.csv")
+    energies = pd.concat([
+        energy_ratio(scorer, tosca, "WKSini_direct", release_init("direct", TOSCA_ENERGY_STEP)),
+        energy_ratio(scorer, tosca, "WKSini_symm", release_init("symmetric", TOSCA_ENERGY_STEP)),
+        energy_ratio(scorer, faust, "WKSini_symm", release_init("symmetric", FAUST_ENERGY_STEP)),
+    ], ignore_index=True)
+    write_csv(energies, args.out / "published_energy.csv")
     plot_distributions(validation, args.out / "distributions.png")
-    write_readme(args, tuning, validation, w)
+    write_readme(args, tuning, release_tuning, validation, energies, w)
     print((args.out / "README.md").read_text())
     return 0
 
 
-def write_readme(args, tuning: pd.DataFrame, validation: pd.DataFrame, w: float) -> None:
+def fig7_choice(tuning: pd.DataFrame, release_tuning: pd.DataFrame, w: float) -> tuple[str, float]:
+    """The orientation-preserving initializer with the lower mean direct error on the tuning pairs (never
+    test pairs): pyFM's term at the chosen weight or the release's objective. (name, that error)."""
+    pyfm = tuning[(tuning.w_orient == w) & (tuning.reversing == False)]["error_direct"].mean()  # noqa: E712
+    release = release_tuning[release_tuning.variant == "release direct"]["error_direct"].mean()
+    return ("release direct", release) if release < pyfm else (f"pyFM preserving (w_orient = {w})", pyfm)
+
+
+def write_readme(args, tuning: pd.DataFrame, release_tuning: pd.DataFrame, validation: pd.DataFrame,
+                 energies: pd.DataFrame, w: float) -> None:
     by_weight = tuning.groupby(["w_orient", "reversing"])[["error_direct", "error_symmetric"]].mean().reset_index()
+    release = release_tuning.groupby("variant", sort=False)[["error_direct", "error_symmetric"]].mean().reset_index()
+    choice, choice_error = fig7_choice(tuning, release_tuning, w)
+    ratio = energies.groupby(["dataset", "published"])["energy_ratio"].describe()[["count", "min", "50%", "max"]]
     lines = [
         "# The orientation terms against the dataset's published maps",
         "",
-        f"Command: `python -m elastic_bench.orientation_check --pairs {args.pairs} --tune-pairs {args.tune_pairs}` "
-        f"(seed {SEED}; DescriptorInit k = {K_INIT}, WKS, no landmarks, as Fig. 7).",
+        f"Command: `python -m elastic_bench.orientation_check --pairs {args.pairs} --tune-pairs {args.tune_pairs}` (seed {SEED}).",
+        "",
+        "Two implementations of Ren et al. 2018's orientation term:",
+        f"- **pyFM**: `init=descriptors_oriented`, the Fig. 7 descriptor problem (k = {K_INIT}, WKS through pyFM's "
+        "`FunctionalMapping`, pyFM's weights) plus pyFM's orientation term of weight `w_orient`;",
+        "- **release**: `init=wks_orientation`, our code of the BCICP release's own objective and parameter values "
+        f"(`elastic_bench/oriented_fmap.py`: k = 50, projected WKS of 100 energies keeping every {TOSCA_ENERGY_STEP}th on TOSCA "
+        f"and every {FAUST_ENERGY_STEP}th on FAUST, weights 0.1 / 1 / 0.1, beta = 0.1), solved exactly.",
         "",
         f"## Tuning on {tuning.pair.nunique()} FAUST pairs outside test_pairs.txt (mean over pairs of the per-pair mean error)",
         "",
         by_weight.to_markdown(index=False, floatfmt=".4f"),
         "",
-        f"Chosen: `w_orient = {w}` (lowest preserving-direct plus reversing-symmetric error).",
+        f"Chosen: `w_orient = {w}` (lowest preserving-direct plus reversing-symmetric error). The release objective "
+        "(no weight to tune) on the same pairs:",
+        "",
+        release.to_markdown(index=False, floatfmt=".4f"),
+        "",
+        f"**Fig. 7's initializer:** {choice} (mean direct error {choice_error:.4f} on the tuning pairs, the lower of the "
+        "two orientation-preserving initializers).",
         "",
         "## Validation on seeded test pairs: per-pair mean error against the direct ground truth",
         "",
@@ -193,6 +263,14 @@ def write_readme(args, tuning: pd.DataFrame, validation: pd.DataFrame, w: float)
         "## ... and against the symmetric (left-right mirrored) ground truth",
         "",
         distribution(validation, "error_symmetric").to_markdown(index=False, floatfmt=".4f"),
+        "",
+        "## Are the published maps minimizers of the release's objective?",
+        "",
+        "Release energy of each published map's functional map (its pull-back of the target's first 50 LB functions, "
+        "projected onto the source's) over the energy of the objective's minimizer, with the variant's own mode and "
+        "energy step. A minimizer's rounding to a vertex map stays near 1.",
+        "",
+        ratio.reset_index().to_markdown(index=False, floatfmt=".2f"),
         "",
         "![distributions](distributions.png)",
     ]

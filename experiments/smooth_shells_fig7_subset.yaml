@@ -2,9 +2,9 @@
 # Paper Fig. 7 with SmoothShells, on a fixed subset: FAUST 5k, every 15th of the 300 test pairs from the
 # first (the pairs of `shard=0 shard_count=15`, listed below so that one run holds them), 20 pairs.
 # Elastic and LB ZoomOut exactly as experiments/fig7_faust.yaml, recomputed (they match the committed
-# results/fig7_faust rows within 1e-3 on 9 and 16 of the 20 pairs), plus SmoothShells (authors' defaults,
+# results/fig7_faust_wks rows within 1e-3 on 9 and 16 of the 20 pairs), plus SmoothShells (authors' defaults,
 # k_max = 500, automatic: no initial map). Scored with the judge of the committed Fig. 7, heat(t_coef=0.5) on the
-# mesh's own triangles (geodesics=heat_mesh), so that the three rows compare with results/fig7_faust.
+# mesh's own triangles (geodesics=heat_mesh), so that the three rows compare with results/fig7_faust_wks.
 # Run: elastic-bench-figure smooth_shells_fig7_subset
 defaults:
   - override /dataset: faust_5k
@@ -34,7 +34,7 @@ figure:
     of the pairs), both more accurate than LB ZoomOut
   notes:
     - "**Subset**: 20 of the 300 Fig. 7 test pairs, every 15th from the first in the dataset's pair order (= `shard=0 shard_count=15`); the full 300 pairs run through the Slurm launcher (`elastic-bench-figure fig7_faust --shards 15 method=smooth_shells geodesics=heat_mesh hydra/launcher=slurm ...`)."
-    - "**Judge**: heat(t_coef=0.5) on the mesh's triangles, the judge of the committed results/fig7_faust, so the elastic and ZoomOut rows here compare with that table's rows of the same pairs (they differ on some: see Checks)."
+    - "**Judge**: heat(t_coef=0.5) on the mesh's triangles, the judge of the committed results/fig7_faust_wks, so the elastic and ZoomOut rows here compare with that table's rows of the same pairs (they differ on some: see Checks)."
   quick: ["pairs=[tr_reg_002__tr_reg_007]", "refiner.k_max=50", "methods.smooth_shells.0.init.k_max=60",
           "bases.smooth_shells.k=69", "methods.smooth_shells.0.init.mcmc_proposals=5"]
   render: {pairs: [tr_reg_002__tr_reg_007], up: y, views: [[0, 0]]}

@@ -1,8 +1,8 @@
-"""Per-pair comparison of this subset run with the committed results/fig7_faust rows of the same pairs (prints the README's checks)."""
+"""Per-pair comparison of this subset run with the committed results/fig7_faust_wks rows of the same pairs (prints the README's checks)."""
 import sys
 import pandas as pd
 new = pd.read_csv(sys.argv[1])              # results/smooth_shells_fig7_subset/results.csv
-old = pd.read_csv(sys.argv[2])              # results/fig7_faust/results.csv (committed)
+old = pd.read_csv(sys.argv[2])              # results/fig7_faust_wks/results.csv (committed)
 cols = ["pair", "method", "mean_error", "median_error", "mean_error_symmetric_aware", "median_error_symmetric_aware"]
 merged = new[cols].merge(old[cols], on=["pair", "method"], how="left", suffixes=("", "_committed"))
 merged.to_csv(sys.argv[3], index=False)     # committed_rows.csv
