@@ -19,7 +19,7 @@ values of its public release (README and example scripts; values only):
   other's sum as the release does, D normalized by ||D||_F^2), and O_i, P_i the orientation operators g -> <n x grad f_i / |grad f_i|, grad g>
   (:func:`orientation_operator`): "-" preserves orientation (``direct``), "+" reverses it
   (``symmetric``). alpha = beta E_0(I) / E_orient(I), E_0 the first three terms: both sides weigh the
-  same at C = I.
+  same at C = I (beta / E_orient(I) where E_0(I) vanishes, as for an exact copy).
 * **Constraint:** the first column is fixed to the constant-to-constant map (sign of the first
   eigenfunctions, sqrt of the area ratio). E is quadratic, so the minimizer is the solution of a
   linear system, solved here by conjugate gradients to a relative residual of 1e-10 (the release
@@ -106,7 +106,9 @@ class OrientedEnergy:
         self.D = penalty / np.sum(penalty ** 2)
         self.a, self.b, self.c = a, b, c
         eye = np.eye(self.G.shape[0], self.F.shape[0])
-        self.alpha = beta * self.base_energy(eye) / self.orient_energy(eye)
+        base, orient = self.base_energy(eye), self.orient_energy(eye)
+        # an isometric copy satisfies the other terms at C = I exactly: the release then scales to 1 instead
+        self.alpha = beta * (base if base > 1e-12 * orient else 1.0) / orient
 
     def base_energy(self, C) -> float:
         e = 0.5 * self.a * np.sum((C @ self.F - self.G) ** 2)
