@@ -77,7 +77,7 @@ def merge_run(run_dir: Path) -> tuple[str, list[dict]]:
     included)."""
     run_dir = Path(run_dir)
     run_ = Run(shard_config(run_dir), run_dir)
-    rows = run_.store.rows(run_.digests)
+    rows = run_.store.rows(run_.digests, run_.selected)
     failures = shard_failures(run_, rows)
     write_overrides(run_dir)
     summary = write_run_outputs(run_dir, rows, run_.thresholds, run_.store, failures)

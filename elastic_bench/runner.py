@@ -340,7 +340,7 @@ def execute(cfg: DictConfig, out_dir: Path, launcher: dict | None = None, job: s
         return run_shard(run_)
     (out_dir / "config_resolved.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     failures = run_.execute()
-    rows = run_.store.rows(run_.digests)
+    rows = run_.store.rows(run_.digests, run_.pairs)
     summary = write_run_outputs(out_dir, rows, run_.thresholds, run_.store, failures, job)
     write_run_info(out_dir, started, command)
     print(summary)

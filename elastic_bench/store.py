@@ -101,13 +101,15 @@ class RunStore:
                           stacklevel=2)
             return None
 
-    def rows(self, digests: dict[str, str] | None = None) -> list[dict]:
+    def rows(self, digests: dict[str, str] | None = None, pairs: Iterable[str] | None = None) -> list[dict]:
         """All stored rows; with ``digests`` (method -> digest) only the current configuration's, and only
-        those whose input files are unchanged."""
+        those whose input files are unchanged; with ``pairs`` only those pairs' (a run's selection: a folder
+        may hold more pairs from an earlier, larger selection)."""
+        keep = None if pairs is None else set(pairs)
         rows = []
         for path in sorted(self.root.glob("pairs/*/*.npz")):
             row = self.read_row(path)
-            if row is None:
+            if row is None or (keep is not None and row.get("pair") not in keep):
                 continue
             if digests is not None and not (row.get("method") in digests and self._current(row, digests[row["method"]])):
                 continue

@@ -107,6 +107,10 @@ def test_rerun_skips_finished_pairs_and_changed_config_recomputes(default_run, t
     proc = run_app(*SMALL, f"hydra.run.dir={out}", cwd=out.parent)
     assert "already done" in proc.stdout + proc.stderr
     assert {p: p.stat().st_mtime_ns for p in stored} == before
+    run_app(*SMALL, "pairs=1", f"hydra.run.dir={out}", cwd=out.parent)  # a smaller selection, same configuration
+    rows = pd.read_csv(out / "results.csv")
+    assert rows["pair"].nunique() == 1 and len(rows) == 3  # only the selected pair, though both are stored
+    assert {p: p.stat().st_mtime_ns for p in stored} == before
     proc = run_app(*SMALL, "pairs=1", "method=lb", "refiner.step=2", f"hydra.run.dir={out}", cwd=out.parent)
     rows = pd.read_csv(out / "results.csv")
     assert list(rows["method"]) == ["lb"] and len(rows) == 1  # only the current configuration is reported
