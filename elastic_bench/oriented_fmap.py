@@ -55,10 +55,8 @@ def descriptors(functions, eigenvalues, mass, n_energies: int, energy_step: int)
 def vector_field_operator(mesh, field: np.ndarray) -> sp.csr_matrix:
     """(n, n) weak form W of g -> <V, grad g> for a per-face field V (f, 3): W_ij = sum over the faces of
     i and j of <V, n x e_j> / 6, with e_j the face's edge opposite j (counter-clockwise)."""
-    v, f = mesh.vertices, mesh.faces
-    normals = mesh.face_normals
-    opposite = [v[f[:, 2]] - v[f[:, 1]], v[f[:, 0]] - v[f[:, 2]], v[f[:, 1]] - v[f[:, 0]]]
-    coef = np.stack([np.einsum("ij,ij->i", np.cross(normals, e), field) / 6.0 for e in opposite], axis=1)
+    f, normals = mesh.faces, mesh.face_normals
+    coef = np.stack([np.einsum("ij,ij->i", np.cross(normals, e), field) / 6.0 for e in _opposite_edges(mesh)], axis=1)
     rows = np.repeat(f, 3, axis=1).ravel()          # (i, i, i, j, j, j, k, k, k) per face
     cols = np.tile(f, (1, 3)).ravel()               # (i, j, k, i, j, k, ...)
     vals = np.tile(coef, (1, 3)).ravel()
@@ -68,12 +66,15 @@ def vector_field_operator(mesh, field: np.ndarray) -> sp.csr_matrix:
 
 def face_gradient(mesh, values: np.ndarray) -> np.ndarray:
     """(f, 3) gradient of a piecewise-linear function on each triangle."""
+    f, normals = mesh.faces, mesh.face_normals
+    grad = sum(values[f[:, c], None] * np.cross(normals, e) for c, e in enumerate(_opposite_edges(mesh)))
+    return grad / (2.0 * mesh.face_areas)[:, None]
+
+
+def _opposite_edges(mesh) -> list[np.ndarray]:
+    """Per face, the edge opposite each corner, oriented counter-clockwise about the face normal: (f, 3) x 3."""
     v, f = mesh.vertices, mesh.faces
-    normals = mesh.face_normals
-    double_area = 2.0 * mesh.face_areas
-    opposite = [v[f[:, 2]] - v[f[:, 1]], v[f[:, 0]] - v[f[:, 2]], v[f[:, 1]] - v[f[:, 0]]]
-    grad = sum(values[f[:, c], None] * np.cross(normals, opposite[c]) for c in range(3))
-    return grad / double_area[:, None]
+    return [v[f[:, 2]] - v[f[:, 1]], v[f[:, 0]] - v[f[:, 2]], v[f[:, 1]] - v[f[:, 0]]]
 
 
 def orientation_operator(mesh, functions: np.ndarray, mass: np.ndarray, descriptor: np.ndarray) -> np.ndarray:
