@@ -20,7 +20,10 @@ Backends
 from __future__ import annotations
 
 import os
+import signal
+import threading
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from functools import lru_cache
 
 import numpy as np
@@ -116,6 +119,32 @@ def _pool(workers: int) -> ThreadPoolExecutor:
     return ThreadPoolExecutor(workers, thread_name_prefix="knn")
 
 
+@contextmanager
+def interrupt_after():
+    """Hold Ctrl-C (SIGINT) back until the block has finished, then raise KeyboardInterrupt. For searches that
+    run worker threads: interrupted while waiting for them, the main thread would leave them writing into
+    freed buffers (scipy's multi-threaded cKDTree query) or under a changed BLAS setting, and the process
+    crashed with a segmentation fault (the runner's Ctrl-C test, about one run in twenty). A search takes
+    at most seconds. Outside the main thread, or where SIGINT is not Python's default handler, it does nothing."""
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    received = []
+    signal.signal(signal.SIGINT, lambda signum, frame: received.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        if received:
+            raise KeyboardInterrupt
+
+
+def _screen_in_threads(screen, blocks, workers: int) -> list:
+    """``screen`` of every block on the pool, BLAS single-threaded, every screen finished before returning."""
+    with interrupt_after(), single_threaded_blas():
+        return list(_pool(workers).map(screen, blocks))
+
+
 # ----------------------------------------------------------------------------------- verification
 def _resolve(queries, points, rows, cols):
     """Exact answer for each distinct row among candidate pairs (rows[i], cols[i]).
@@ -177,8 +206,7 @@ def _brute(queries, points, workers):
         return amb[r] + s, c
 
     if workers > 1 and len(blocks) > 1:
-        with single_threaded_blas():
-            found = list(_pool(workers).map(screen, blocks))
+        found = _screen_in_threads(screen, blocks, workers)
     else:
         found = [screen(b) for b in blocks]
     found = [f for f in found if f is not None]
@@ -194,7 +222,8 @@ def _kdtree(queries, points, workers):
     tree = cKDTree(points)
     if points.shape[0] == 1:
         return np.zeros(queries.shape[0], np.int64)
-    dist, idx = tree.query(queries, k=2, workers=workers)
+    with interrupt_after():
+        dist, idx = tree.query(queries, k=2, workers=workers)
     best = idx[:, 0].astype(np.int64)
     d1, d2 = dist[:, 0] ** 2, dist[:, 1] ** 2
     centre = points.mean(axis=0)
