@@ -22,7 +22,7 @@ from elastic_bench.basis import Basis, BasisError
 from elastic_bench.correspondence import Correspondence, PairInputs
 from elastic_bench.convert import make_converter
 from elastic_bench.knn import single_threaded_blas
-from elastic_bench.oriented_fmap import MODES, oriented_fmap
+from elastic_bench.oriented_fmap import MODES, minimize, oriented_energy
 from elastic_bench.validation import check_k, landmark_pairs, vertex_map
 
 
@@ -306,13 +306,18 @@ class OrientedDescriptorInit:
     def basis_k(self) -> int:
         return self.k
 
+    def energy(self, pair: PairInputs, lb1: Basis, lb2: Basis):
+        """The release's energy over our C12 (k x k in the first k functions of the LB bases ``lb1``, ``lb2``)
+        and its fixed first column: C12 pulls target functions back to the source, the release's map from
+        the target to the source."""
+        spectral = [(lb.functions[:, 0, :self.k], lb.eigenvalues[:self.k], lb.mass) for lb in (lb1, lb2)]
+        return oriented_energy(pair.target, spectral[1], pair.source, spectral[0], self.mode, self.n_energies,
+                               self.energy_step, self.a, self.b, self.c, self.beta)
+
     def __call__(self, pair: PairInputs, basis1: Basis, basis2: Basis) -> Correspondence:
         t0 = time.perf_counter()
         (lb1, own1), (lb2, own2) = (_lb_basis(b, mesh, self.k, self.cache) for b, mesh in ((basis1, pair.source), (basis2, pair.target)))
-        spectral = [(lb.functions[:, 0, :self.k], lb.eigenvalues[:self.k], lb.mass) for lb in (lb1, lb2)]
-        # our C12 pulls target functions back to the source: the release's map from the target to the source
-        fmap = oriented_fmap(pair.target, spectral[1], pair.source, spectral[0], self.mode, self.n_energies,
-                             self.energy_step, self.a, self.b, self.c, self.beta)
+        fmap = minimize(*self.energy(pair, lb1, lb2))
         p2p = fm.orthonormal_vertex_map(fmap, lb1, lb2)
         history = [{"step": f"oriented_descriptors({self.mode})", "k": self.k, "seconds": time.perf_counter() - t0, "final": True}]
         if own1 and own2:

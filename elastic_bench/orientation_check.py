@@ -39,7 +39,7 @@ from elastic_bench.datasets.base import read_pair_list
 from elastic_bench.evaluate import point_errors
 from elastic_bench.geodesics import GeodesicCache, HeatGeodesics
 from elastic_bench.initializers import DescriptorInit, OrientedDescriptorInit
-from elastic_bench.oriented_fmap import minimize, oriented_energy
+from elastic_bench.oriented_fmap import minimize
 from elastic_bench.io import write_atomically
 from elastic_bench.paths import data_root, project_root
 from elastic_bench.results import write_csv
@@ -153,6 +153,11 @@ def release_init(mode: str, energy_step: int) -> OrientedDescriptorInit:
     return OrientedDescriptorInit(mode=mode, energy_step=energy_step)
 
 
+def release_variants(energy_step: int) -> dict:
+    """The release objective's preserving and reversing variants with a collection's energy step."""
+    return {name: release_init(mode, energy_step) for name, mode in RELEASE.items()}
+
+
 def energy_ratio(scorer: Scorer, dataset: BCICPDataset, folder: str, init: OrientedDescriptorInit) -> pd.DataFrame:
     """Per pair: the release energy of a published map's functional map (its pull-back of the target's first
     k LB functions, projected onto the source's) over the energy of the release objective's minimizer. A
@@ -163,10 +168,9 @@ def energy_ratio(scorer: Scorer, dataset: BCICPDataset, folder: str, init: Orien
         pair = dataset.load_pair(name)
         p2p = published.published_map(dataset.spec(name), pair.source.n_vertices, pair.target.n_vertices)
         lb1, lb2 = (lb.truncate(init.k) for lb in scorer.lb(pair))
-        spectral = [(lb.functions[:, 0, :], lb.eigenvalues, lb.mass) for lb in (lb1, lb2)]
-        energy, first = oriented_energy(pair.target, spectral[1], pair.source, spectral[0], init.mode,
-                                        init.n_energies, init.energy_step, init.a, init.b, init.c, init.beta)
-        pulled = spectral[0][0].T @ (spectral[0][2][:, None] * spectral[1][0][p2p])
+        energy, first = init.energy(pair.inputs(), lb1, lb2)
+        phi1, phi2 = lb1.functions[:, 0, :], lb2.functions[:, 0, :]
+        pulled = phi1.T @ (lb1.mass[:, None] * phi2[p2p])
         rows.append({"dataset": dataset.name, "pair": name, "published": folder,
                      "energy_ratio": energy.energy(pulled) / energy.energy(minimize(energy, first))})
     return pd.DataFrame(rows)
@@ -191,7 +195,7 @@ def main(argv=None) -> int:
     write_csv(tuning, args.out / "tuning.csv")
     w = choose_weight(tuning)
     print(f"chosen w_orient = {w}")
-    release_tuning = run_maps(scorer, tune_set, {name: release_init(mode, FAUST_ENERGY_STEP) for name, mode in RELEASE.items()},
+    release_tuning = run_maps(scorer, tune_set, release_variants(FAUST_ENERGY_STEP),
                               "release on the tuning pairs")
     write_csv(release_tuning, args.out / "release_tuning.csv")
 
@@ -200,9 +204,9 @@ def main(argv=None) -> int:
     pyfm = {"pyFM preserving": pyfm_init(w, False), "pyFM reversing": pyfm_init(w, True)}
     validation = pd.concat([
         run_maps(scorer, tosca, {**pyfm, "pyFM w=0": pyfm_init(0.0, False),
-                                 **{name: release_init(mode, TOSCA_ENERGY_STEP) for name, mode in RELEASE.items()},
+                                 **release_variants(TOSCA_ENERGY_STEP),
                                  "published WKSini_direct": "WKSini_direct", "published WKSini_symm": "WKSini_symm"}, "tosca"),
-        run_maps(scorer, faust, {**pyfm, **{name: release_init(mode, FAUST_ENERGY_STEP) for name, mode in RELEASE.items()},
+        run_maps(scorer, faust, {**pyfm, **release_variants(FAUST_ENERGY_STEP),
                                  "published WKSini_symm": "WKSini_symm"}, "faust"),
     ], ignore_index=True)
     write_csv(validation, args.out / "validation.csv")

@@ -178,8 +178,3 @@ def oriented_energy(domain_mesh, domain: tuple, codomain_mesh, codomain: tuple, 
     first = np.zeros(codomain[0].shape[1])
     first[0] = np.sign(domain[0][0, 0] * codomain[0][0, 0]) * np.sqrt(codomain[2].sum() / domain[2].sum())
     return OrientedEnergy(dom, cod, mode, a, b, c, beta), first
-
-
-def oriented_fmap(*args, **kwargs) -> np.ndarray:
-    """(k, k) minimizer of :func:`oriented_energy` (same arguments)."""
-    return minimize(*oriented_energy(*args, **kwargs))
