@@ -1,11 +1,13 @@
 """A baseline's run beside a published figure, on the pairs both have, without touching the figure's folder.
 
-``python -m elastic_bench.beside RUN FIGURE OUT [--curve cumulative|pair_median]``
+``python -m elastic_bench.beside RUN FIGURE OUT [--curve cumulative|pair_median] [--suffix S]``
 
 RUN is an ``elastic-bench`` run folder (its ``results.csv``, or for a run stopped early the rows of its
 finished pairs) or a folder with a ``results.csv``; FIGURE is a published figure folder
-(``results/fig7_faust_wks``). The figure's methods are kept on RUN's pairs only (a subset stays a subset: OUT
-should say so), a method of RUN replaces the figure's method of that name, and both must have the same judge.
+(``results/fig7_faust_wks``). Both are kept on the pairs they share (a subset stays a subset: OUT should say
+so), a method of RUN replaces the figure's method of that name (with ``--suffix S``, RUN's methods are renamed
+NAME+S instead and sit beside the figure's: a variant of the figure against the figure), and both must have
+the same judge.
 Writes in OUT:
 
 - ``per_pair.csv``: pair x method mean errors (and over held-out points, ``@held_out``, where the data has
@@ -49,13 +51,15 @@ def run_rows(run: Path) -> pd.DataFrame:
     return pd.DataFrame(stored)
 
 
-def side_by_side(run: Path, figure: Path) -> pd.DataFrame:
-    """Per-pair rows of both folders on the run's pairs (the run's methods replace the figure's of that name)."""
-    mine = run_rows(run)
+def side_by_side(run: Path, figure: Path, suffix: str = "") -> pd.DataFrame:
+    """Per-pair rows of both folders on the pairs both have (the run's methods, renamed NAME + ``suffix``,
+    replace the figure's of that name)."""
+    mine = run_rows(run).assign(method=lambda rows: rows["method"] + suffix)
     theirs = pd.read_csv(figure / "results.csv")
     theirs = theirs[theirs["pair"].isin(set(mine["pair"])) & ~theirs["method"].isin(set(mine["method"]))]
     if theirs.empty:
         raise BesideError(f"{figure} has none of the {mine['pair'].nunique()} pairs of {run}")
+    mine = mine[mine["pair"].isin(set(theirs["pair"]))]
     if set(mine["geodesics"]) != set(theirs["geodesics"]):
         raise BesideError(f"judges differ: run {sorted(set(mine['geodesics']))}, figure {sorted(set(theirs['geodesics']))}")
     columns = ["pair", "method", *[c for c in _SCORES if c in mine and c in theirs], "median_error", "geodesics"]
@@ -88,22 +92,24 @@ def pair_median_curves(rows: pd.DataFrame) -> pd.DataFrame:
                       for method, group in rows.groupby("method", sort=False)], ignore_index=True)
 
 
-def write(run: Path, figure: Path, out: Path, curve: str = "cumulative") -> pd.DataFrame:
+def write(run: Path, figure: Path, out: Path, curve: str = "cumulative", suffix: str = "") -> pd.DataFrame:
     """Write OUT's tables and plot (module docstring); returns the summary."""
-    rows = side_by_side(run, figure)
+    rows = side_by_side(run, figure, suffix)
     n = rows["pair"].nunique()
     if curve == "cumulative":
         figure_pairs = pd.read_csv(figure / "results.csv")["pair"].nunique()
-        if figure_pairs != n or not (run / "curves.csv").is_file():
-            raise BesideError(f"the figure's curves cover {figure_pairs} pairs and the run has {n} pairs"
-                              f"{'' if (run / 'curves.csv').is_file() else ' and no curves.csv'}: use --curve pair_median")
+        run_pairs = run_rows(run)["pair"].nunique()
+        if figure_pairs != n or run_pairs != n or not (run / "curves.csv").is_file():
+            raise BesideError(f"the figure's curves cover {figure_pairs} pairs, the run's {run_pairs}, and they share {n}"
+                              f"{'' if (run / 'curves.csv').is_file() else '; the run has no curves.csv'}: use --curve pair_median")
     out.mkdir(parents=True, exist_ok=True)
     rows.to_csv(out / "per_pair_rows.csv", index=False)
     per_pair(rows).to_csv(out / "per_pair.csv", float_format="%.4f")
     table = summary(rows)
     table.to_csv(out / "summary.csv", index=False, float_format="%.4f")
     if curve == "cumulative":
-        curves = pd.concat([pd.read_csv(folder / "curves.csv") for folder in (figure, run)])
+        run_curves = pd.read_csv(run / "curves.csv").assign(method=lambda c: c["method"] + suffix)
+        curves = pd.concat([pd.read_csv(figure / "curves.csv"), run_curves])
         curves = curves[curves["curve"] == "cumulative"].drop_duplicates(["method", "threshold"], keep="last")
         plot_cumulative(curves, out / "cumulative.png", title=f"all points of {n} pairs")
     else:
@@ -118,9 +124,10 @@ def main(argv=None) -> int:
     parser.add_argument("figure", type=Path, help="published figure folder, e.g. results/fig7_faust_wks")
     parser.add_argument("out", type=Path)
     parser.add_argument("--curve", choices=["cumulative", "pair_median"], default="cumulative")
+    parser.add_argument("--suffix", default="", help="rename the run's methods NAME+SUFFIX, beside the figure's")
     args = parser.parse_args(argv)
     try:
-        table = write(args.run, args.figure, args.out, args.curve)
+        table = write(args.run, args.figure, args.out, args.curve, args.suffix)
     except (BesideError, FileNotFoundError) as exc:
         parser.exit(2, f"python -m elastic_bench.beside: {exc}\n")
     print(table.to_string(index=False))

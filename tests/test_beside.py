@@ -51,3 +51,17 @@ def test_a_subset_gets_no_per_point_curves_and_bad_folders_are_one_line_errors(f
     assert stop.value.code == 2
     message = capsys.readouterr().err.strip()
     assert message.count("\n") == 0 and "has none of the 1 pairs" in message
+
+
+def test_a_variant_sits_beside_the_figure_on_the_pairs_both_have(folders, tmp_path):
+    figure, _, out = folders
+    variant = _folder(tmp_path / "variant", [("a", "elastic", 0.07, 0.03), ("c", "elastic", 0.03, 0.006),
+                                             ("d", "elastic", 0.90, 0.80)])  # d: not in the figure
+    rows = side_by_side(variant, figure, suffix="_fast")
+    assert sorted(set(rows["pair"])) == ["a", "c"]
+    table = summary(rows).set_index("method")
+    assert table.loc["elastic_fast", "mean_error"] == pytest.approx(0.05)  # pairs a and c, not d
+    assert table.loc["elastic", "mean_error"] == pytest.approx(0.035)  # the figure's own elastic stays
+    assert table.loc["elastic_fast", "pairs"] == table.loc["zoomout", "pairs"] == 2
+    with pytest.raises(BesideError, match="they share 2"):  # the variant's curves cover a pair the figure lacks
+        write(variant, figure, out, "cumulative", "_fast")
