@@ -18,7 +18,10 @@ Writes in OUT:
 - ``cumulative.png``: the fraction of points within t (``--curve cumulative``, only when both cover the same
   pairs: the figure's per-point curves cannot be cut to a subset), or ``median.png``: the fraction of pairs
   whose median error is within t (``--curve pair_median``, from the per-pair medians, any subset);
-- ``per_pair_rows.csv``: the rows all of it is computed from.
+- ``per_pair_rows.csv``: the rows all of it is computed from;
+- with ``--suffix``, ``variant.csv``: per method of RUN against the figure's method of its own name, the
+  pairs where the variant's mean error is more than 10% above / below the figure's (:data:`MATERIAL`), and
+  the ratio of the two means.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from elastic_bench.store import RunStore
 
 FAILURE = 0.2  # a failed pair: mean error above 0.2 (as in results/fig7_faust_wks)
 VERY_ACCURATE = 0.0125  # a very accurate pair: median error at most 0.0125 (the pair-median plot's first step past 0.01)
+MATERIAL = 1.1  # a variant is materially worse (better) on a pair when its mean error is above (below) 1.1x (1/1.1x) the figure's
 _SCORES = ("mean_error", "mean_error@held_out")
 
 
@@ -85,6 +89,21 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     return table.assign(best_on_pairs=best.reindex(table.index).fillna(0).astype(int)).reset_index()
 
 
+def against_figure(rows: pd.DataFrame, suffix: str) -> pd.DataFrame:
+    """Per variant method NAME + ``suffix``: how its pair mean errors compare with the figure's NAME on the same pairs."""
+    table = rows.pivot_table(index="pair", columns="method", values="mean_error")
+    out = []
+    for variant in [m for m in table.columns if suffix and m.endswith(suffix) and m[: -len(suffix)] in table.columns]:
+        ours, theirs = table[variant], table[variant[: -len(suffix)]]
+        both = ours.notna() & theirs.notna()
+        ours, theirs = ours[both], theirs[both]
+        out.append({"method": variant, "against": theirs.name, "pairs": int(both.sum()),
+                    "worse_by_10pct": int((ours > MATERIAL * theirs).sum()),
+                    "better_by_10pct": int((ours * MATERIAL < theirs).sum()),
+                    "mean_error_ratio": ours.mean() / theirs.mean()})
+    return pd.DataFrame(out)
+
+
 def pair_median_curves(rows: pd.DataFrame) -> pd.DataFrame:
     thresholds = default_thresholds()
     return pd.concat([pd.DataFrame({"method": method, "threshold": thresholds,
@@ -107,6 +126,8 @@ def write(run: Path, figure: Path, out: Path, curve: str = "cumulative", suffix:
     per_pair(rows).to_csv(out / "per_pair.csv", float_format="%.4f")
     table = summary(rows)
     table.to_csv(out / "summary.csv", index=False, float_format="%.4f")
+    if suffix:
+        against_figure(rows, suffix).to_csv(out / "variant.csv", index=False, float_format="%.4f")
     if curve == "cumulative":
         run_curves = pd.read_csv(run / "curves.csv").assign(method=lambda c: c["method"] + suffix)
         curves = pd.concat([pd.read_csv(figure / "curves.csv"), run_curves])
@@ -131,7 +152,9 @@ def main(argv=None) -> int:
     except (BesideError, FileNotFoundError) as exc:
         parser.exit(2, f"python -m elastic_bench.beside: {exc}\n")
     print(table.to_string(index=False))
-    print(f"wrote {args.out}/per_pair.csv, per_pair_rows.csv, summary.csv, "
+    if args.suffix:
+        print(pd.read_csv(args.out / "variant.csv").to_string(index=False))
+    print(f"wrote {args.out}/per_pair.csv, per_pair_rows.csv, summary.csv, {'variant.csv, ' if args.suffix else ''}"
           f"{'cumulative' if args.curve == 'cumulative' else 'median'}.png")
     return 0
 

@@ -3,7 +3,7 @@
 import pandas as pd
 import pytest
 
-from elastic_bench.beside import BesideError, main, side_by_side, summary, write
+from elastic_bench.beside import BesideError, against_figure, main, side_by_side, summary, write
 
 
 def _folder(path, rows, judge="heat_idt(t_coef=1)"):
@@ -63,5 +63,10 @@ def test_a_variant_sits_beside_the_figure_on_the_pairs_both_have(folders, tmp_pa
     assert table.loc["elastic_fast", "mean_error"] == pytest.approx(0.05)  # pairs a and c, not d
     assert table.loc["elastic", "mean_error"] == pytest.approx(0.035)  # the figure's own elastic stays
     assert table.loc["elastic_fast", "pairs"] == table.loc["zoomout", "pairs"] == 2
+    variant_table = against_figure(rows, "_fast").set_index("method")
+    assert list(variant_table.index) == ["elastic_fast"] and variant_table.loc["elastic_fast", "against"] == "elastic"
+    assert variant_table.loc["elastic_fast", "worse_by_10pct"] == 2  # 0.07 vs 0.05 and 0.03 vs 0.02
+    assert variant_table.loc["elastic_fast", "better_by_10pct"] == 0
+    assert variant_table.loc["elastic_fast", "mean_error_ratio"] == pytest.approx(0.05 / 0.035)
     with pytest.raises(BesideError, match="they share 2"):  # the variant's curves cover a pair the figure lacks
         write(variant, figure, out, "cumulative", "_fast")
