@@ -10,8 +10,9 @@ float64 evaluation, so such near-ties are decided deterministically but not nece
 mathematically smaller distance.
 
 Backends
-- ``"brute"``: blocked matrix products in float32 (||p||^2 - 2 q.p as one GEMM per block of queries,
-  bounded memory), float64 verification of the few ambiguous rows; blocks run on all cores.
+- ``"brute"``: blocked matrix products in float32 (||p||^2 - 2 q.p as one GEMM per block of queries and tile
+  of at most ``TILE_COLUMNS`` points, bounded memory), float64 verification of the few ambiguous rows; blocks
+  run on all cores.
 - ``"kdtree"``: scipy's cKDTree (``workers=-1``); pays only in low dimension.
 - ``"faiss"``: a flat (exact, float32) faiss index as the screen, if faiss is installed.
 - ``"auto"``: ``"kdtree"`` for dimension <= ``KDTREE_MAX_DIM``, else ``"brute"``.
@@ -31,6 +32,7 @@ from scipy.spatial import cKDTree
 
 KDTREE_MAX_DIM = 10
 BLOCK_BYTES = 4 << 20  # float32 score block per worker: bounded memory (fastest measured on 5k x 5k)
+TILE_COLUMNS = 8192  # points per score block: large point sets are screened tile by tile, blocks stay tall
 BACKENDS = ("auto", "brute", "kdtree", "faiss")
 
 _U32 = 2.0**-24  # unit roundoff of float32
@@ -185,25 +187,53 @@ def _brute(queries, points, workers):
     window = (2.0 * err32 + 2.0 * _slack64(qnorm, pmax, d)).astype(np.float32)
 
     best = np.empty(n_q, np.int64)
-    ambiguous = np.zeros(n_q, bool)
-    rows_per_block = int(np.clip(BLOCK_BYTES // (4 * points.shape[0]), 8, 4096))
+    n_p = points.shape[0]
+    cols = min(n_p, TILE_COLUMNS)
+    rows_per_block = int(np.clip(BLOCK_BYTES // (4 * cols), 8, 4096))
     blocks = [(s, min(s + rows_per_block, n_q)) for s in range(0, n_q, rows_per_block)]
+    tiles = [(c, min(c + cols, n_p)) for c in range(0, n_p, cols)]
 
     def screen(block):
+        """The screen's best of each query row of the block (into ``best``), over tiles of points; returns the
+        candidate pairs of the rows whose best is ambiguous. Across tiles, ``first`` / ``second`` are the
+        smallest and second smallest score so far. A point that ends within the window of the final best is
+        within the window of the running best when it is scored (the running best only falls), so it is
+        either the running best then (kept as a candidate when it is displaced) or makes its row ambiguous
+        then and is collected."""
         s, e = block
-        scores = q32[s:e] @ p32
         rows = np.arange(e - s)
-        arg = scores.argmin(axis=1)
-        threshold = scores[rows, arg] + window[s:e]
-        scores[rows, arg] = np.inf
+        first = np.full(e - s, np.inf, np.float32)
+        second = np.full(e - s, np.inf, np.float32)
+        arg = np.zeros(e - s, np.int64)
+        found_rows, found_cols = [], []
+        for c0, c1 in tiles:
+            scores = q32[s:e] @ p32[:, c0:c1]
+            tile_arg = scores.argmin(axis=1)
+            tile_first = scores[rows, tile_arg]
+            scores[rows, tile_arg] = np.inf
+            tile_second = scores.min(axis=1)
+            scores[rows, tile_arg] = tile_first
+            displaced = tile_first < first
+            kept = displaced & (first <= tile_first + window[s:e])  # a displaced best that stays a candidate
+            found_rows.append(rows[kept])
+            found_cols.append(arg[kept])
+            second = np.minimum(second, np.minimum(tile_second, np.where(displaced, first, tile_first)))
+            first = np.where(displaced, tile_first, first)
+            arg = np.where(displaced, tile_arg + c0, arg)
+            threshold = first + window[s:e]
+            amb = np.flatnonzero((second <= threshold) & (tile_first <= threshold))
+            if amb.size:
+                r, c = np.nonzero(scores[amb] <= threshold[amb, None])
+                found_rows.append(amb[r])
+                found_cols.append(c + c0)
         best[s:e] = arg
-        ambiguous[s:e] = scores.min(axis=1) <= threshold
-        amb = np.flatnonzero(ambiguous[s:e])
-        if amb.size == 0:
+        ambiguous = second <= first + window[s:e]
+        if not ambiguous.any():
             return None
-        scores[amb, arg[amb]] = -np.inf  # keep the screen's best among the candidates
-        r, c = np.nonzero(scores[amb] <= threshold[amb, None])
-        return amb[r] + s, c
+        r, c = np.concatenate(found_rows), np.concatenate(found_cols)
+        keep = ambiguous[r]
+        amb = np.flatnonzero(ambiguous)
+        return np.concatenate([r[keep], amb]) + s, np.concatenate([c[keep], arg[amb]])
 
     if workers > 1 and len(blocks) > 1:
         found = _screen_in_threads(screen, blocks, workers)

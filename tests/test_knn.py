@@ -30,6 +30,36 @@ def test_many_blocks_and_threads_agree(rng, monkeypatch):
         np.testing.assert_array_equal(nearest_neighbors(queries, points, "brute", n_jobs=n_jobs), expected)
 
 
+@pytest.mark.parametrize("tile", [1, 7, 64])
+def test_tiles_of_points_agree_with_one_tile(rng, monkeypatch, tile):
+    """Point sets larger than a tile are screened tile by tile: same answer, ties across tiles included."""
+    monkeypatch.setattr(knn, "TILE_COLUMNS", tile)
+    monkeypatch.setattr(knn, "BLOCK_BYTES", 4 * 64 * 11)
+    points = rng.normal(size=(300, 25)) + 3.0
+    points[[5, 150, 299]] = points[200]  # identical points in different tiles: 5 wins
+    queries = np.concatenate([rng.normal(size=(120, 25)) + 3.0, points[[200, 7]] + 1e-9, points[::37]])
+    expected = naive(queries, points)
+    assert expected[120] == 5
+    for n_jobs in (1, 2):
+        np.testing.assert_array_equal(nearest_neighbors(queries, points, "brute", n_jobs=n_jobs), expected)
+    # descending distances along the tiles: the best is displaced at every tile
+    line = np.linspace(10.0, 0.0, 90)[:, None] * np.ones((1, 12))
+    assert nearest_neighbors(np.zeros((1, 12)), line, "brute")[0] == 89
+
+
+def test_a_displaced_best_stays_a_candidate(rng, monkeypatch):
+    """Near-ties split across tiles, the closer point always in the earlier tile: where float32 rounding scores
+    the farther one lower, it displaces the closer one, which must still be verified (about half the rows)."""
+    monkeypatch.setattr(knn, "TILE_COLUMNS", 50)
+    dim, n = 8, 100
+    queries = 100.0 * rng.normal(size=(n, dim))
+    u = rng.normal(size=(n, dim))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    closer, farther = queries - (1.0 - 1e-9) * u, queries + u
+    points = np.vstack([closer, farther])  # tiles 0-1 hold the closer points, tiles 2-3 the farther ones
+    assert nearest_neighbors(queries, points, "brute").tolist() == list(range(n))
+
+
 @pytest.mark.parametrize("backend", ["brute", "kdtree"])
 @pytest.mark.parametrize("dim", [3, 20])
 def test_exact_ties_go_to_smallest_index(rng, backend, dim):
@@ -53,6 +83,13 @@ def test_float64_near_ties_beyond_float32_resolution(backend):
     assert nearest_neighbors(query[None], points, backend)[0] == len(points) - 1
     points = np.vstack([rest, closer, farther])
     assert nearest_neighbors(query[None], points, backend)[0] == len(points) - 2
+    if backend == "brute":  # the two in different tiles, the closer one scored first and displaced or not
+        for order in ([closer], [farther]), ([farther], [closer]):
+            points = np.vstack([order[0], rest, order[1]])
+            with pytest.MonkeyPatch.context() as patch:
+                patch.setattr(knn, "TILE_COLUMNS", 4)
+                found = nearest_neighbors(query[None], points, backend)[0]
+            assert (points[found] == closer).all()
 
 
 def test_faiss_backend_if_installed(rng):
