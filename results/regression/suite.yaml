@@ -7,6 +7,8 @@ runs:
   fig5_caricature: {experiment: fig5_caricature}
   fig6_cat_lion: {experiment: fig6_cat_lion}
   fig7_faust: {experiment: fig7_faust}
+  fig7_faust_step5: {experiment: fig7_faust_step5}   # approximate variants of Fig. 7 (issue 14, item 6)
+  fig7_faust_fast: {experiment: fig7_faust_fast}
   fig9_vector_vs_projected: {experiment: fig9_vector_vs_projected}
   fig4_qualitative: {experiment: fig4_qualitative}
   fig4_shrec07: {experiment: fig4_shrec07}
