@@ -1,0 +1,23 @@
+"""The nearest-neighbour bench runs, and the tiled and one-tile searches it times agree."""
+
+import numpy as np
+
+from elastic_bench import knn
+from elastic_bench.bench.knn import main, timed_search
+
+
+def test_bench_prints_a_row_per_size_and_restores_the_tiling(capsys):
+    default = knn.TILE_COLUMNS
+    assert main(["--sizes", "300x10", "257x4", "--tile-columns", "64", "--threads", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "64 points per tile" in out and "300 x 10" in out and "257 x 4" in out
+    assert knn.TILE_COLUMNS == default
+
+
+def test_timed_search_gives_the_exact_answer(rng):
+    points = rng.normal(size=(200, 6))
+    queries = rng.normal(size=(50, 6))
+    expected = np.argmin(((queries[:, None] - points[None]) ** 2).sum(-1), axis=1)
+    for tile in (16, 200):
+        seconds, answer = timed_search(queries, points, 1, tile)
+        assert seconds >= 0 and np.array_equal(answer, expected)
