@@ -194,8 +194,8 @@ def _brute(queries, points, workers):
     tiles = [(c, min(c + cols, n_p)) for c in range(0, n_p, cols)]
 
     def screen(block):
-        """The screen's best of each query row of the block (into ``best``), over tiles of points; returns the
-        candidate pairs of the rows whose best is ambiguous. Across tiles, ``first`` / ``second`` are the
+        """The nearest point of each query row of the block (into ``best``): the screen's best over tiles of
+        points, verified in float64 among the candidates where it is ambiguous. Across tiles, ``first`` / ``second`` are the
         smallest and second smallest score so far. A point that ends within the window of the final best is
         within the window of the running best when it is scored (the running best only falls), so it is
         either the running best then (kept as a candidate when it is displaced) or makes its row ambiguous
@@ -228,21 +228,18 @@ def _brute(queries, points, workers):
                 found_cols.append(c + c0)
         best[s:e] = arg
         ambiguous = second <= first + window[s:e]
-        if not ambiguous.any():
-            return None
-        r, c = np.concatenate(found_rows), np.concatenate(found_cols)
-        keep = ambiguous[r]
-        amb = np.flatnonzero(ambiguous)
-        return np.concatenate([r[keep], amb]) + s, np.concatenate([c[keep], arg[amb]])
+        if ambiguous.any():  # verified here, block by block: on fine meshes the candidates of all rows took 0.66 GB at 80k
+            r, c = np.concatenate(found_rows), np.concatenate(found_cols)
+            keep = ambiguous[r]
+            amb = np.flatnonzero(ambiguous)
+            rows, nearest = _resolve(queries, points, np.concatenate([r[keep], amb]) + s, np.concatenate([c[keep], arg[amb]]))
+            best[rows] = nearest
 
     if workers > 1 and len(blocks) > 1:
-        found = _screen_in_threads(screen, blocks, workers)
+        _screen_in_threads(screen, blocks, workers)
     else:
-        found = [screen(b) for b in blocks]
-    found = [f for f in found if f is not None]
-    if found:
-        rows, nearest = _resolve(queries, points, np.concatenate([f[0] for f in found]), np.concatenate([f[1] for f in found]))
-        best[rows] = nearest
+        for block in blocks:
+            screen(block)
     return best
 
 
