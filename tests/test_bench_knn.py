@@ -8,7 +8,7 @@ from elastic_bench.bench.knn import main, timed_search
 
 def test_bench_prints_a_row_per_size_and_restores_the_tiling(capsys):
     default = knn.TILE_COLUMNS
-    assert main(["--sizes", "300x10", "257x4", "--tile-columns", "64", "--threads", "2"]) == 0
+    assert main(["--sizes", "300x10", "257x4", "--tile-columns", "64", "--threads", "2", "--repeat", "2"]) == 0
     out = capsys.readouterr().out
     assert "64 points per tile" in out and "300 x 10" in out and "257 x 4" in out
     assert knn.TILE_COLUMNS == default

@@ -1,11 +1,12 @@
 """Speed of the exact brute-force nearest-neighbour search (ZoomOut's inner step), tiled against one tile.
 
-``python -m elastic_bench.bench knn [--sizes 5000x50 5000x150 20000x50 80000x50] [--threads 1] [--tile-columns T]``
+``python -m elastic_bench.bench knn [--sizes 5000x50 5000x150 20000x50 80000x50] [--threads 1] [--tile-columns T] [--repeat 3]``
 
 For each size N x d: N random points in d dimensions and N queries (a permutation of them plus noise), searched by
 :func:`elastic_bench.knn.nearest_neighbors` (backend ``brute``) with the default tiling (``TILE_COLUMNS`` points per
 tile; ``--tile-columns`` sets another) and with a single tile of all N points (the screen before tiling). Prints the wall seconds and the effective
-rate of the float32 screening product (2 N^2 (d + 1) flops), their ratio, and checks that both answers are equal.
+rate of the float32 screening product (2 N^2 (d + 1) flops) of the fastest of ``--repeat`` runs each, their ratio,
+and checks that both answers are equal.
 """
 
 from __future__ import annotations
@@ -24,15 +25,18 @@ def _size(text: str) -> tuple[int, int]:
     return int(n), int(d)
 
 
-def timed_search(queries, points, threads: int, tile_columns: int) -> tuple[float, np.ndarray]:
-    """(wall seconds, answer) of one search with ``knn.TILE_COLUMNS`` set to ``tile_columns``."""
+def timed_search(queries, points, threads: int, tile_columns: int, repeat: int = 1) -> tuple[float, np.ndarray]:
+    """(fastest wall seconds of ``repeat`` runs, answer) of the search with ``knn.TILE_COLUMNS`` = ``tile_columns``."""
     default = knn.TILE_COLUMNS
     knn.TILE_COLUMNS = tile_columns
+    best = np.inf
     try:
         with knn.single_threaded_blas():
-            start = time.perf_counter()
-            answer = knn.nearest_neighbors(queries, points, "brute", n_jobs=threads)
-            return time.perf_counter() - start, answer
+            for _ in range(repeat):
+                start = time.perf_counter()
+                answer = knn.nearest_neighbors(queries, points, "brute", n_jobs=threads)
+                best = min(best, time.perf_counter() - start)
+        return best, answer
     finally:
         knn.TILE_COLUMNS = default
 
@@ -43,6 +47,7 @@ def main(argv=None) -> int:
                         metavar="NxD")
     parser.add_argument("--threads", type=int, default=1, help="worker threads of the search (BLAS stays single-threaded)")
     parser.add_argument("--tile-columns", type=int, default=knn.TILE_COLUMNS, help="points per tile of the tiled search")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each search (the fastest is printed)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     rng = np.random.default_rng(args.seed)
@@ -52,8 +57,8 @@ def main(argv=None) -> int:
     for n, d in args.sizes:
         points = rng.standard_normal((n, d))
         queries = points[rng.permutation(n)] + 0.3 * rng.standard_normal((n, d))
-        tiled, answer = timed_search(queries, points, args.threads, args.tile_columns)
-        single, single_answer = timed_search(queries, points, args.threads, n)
+        tiled, answer = timed_search(queries, points, args.threads, args.tile_columns, args.repeat)
+        single, single_answer = timed_search(queries, points, args.threads, n, args.repeat)
         if not np.array_equal(answer, single_answer):
             raise SystemExit(f"{n}x{d}: the tiled and the one-tile answers differ")
         flops = 2.0 * n * n * (d + 1) / 1e9
