@@ -205,7 +205,7 @@ def publish(cfg: DictConfig, run_dir: Path, out_dir: Path, wall_seconds: float, 
         *group_lines,
         *[f"![{p.stem}]({p.name})" + (f"\n\n{p.stem.removeprefix('normals_')}: {caption}\n" if caption else "")
           for p, caption in pictures],
-        *([f"![error_vs_k](error_vs_k.png)"] if (out_dir / "error_vs_k.png").exists() else []),
+        *(["![error_vs_k](error_vs_k.png)"] if (out_dir / "error_vs_k.png").exists() else []),
     ]
     text = "\n".join(line for line in lines if line is not None) + "\n"
     write_atomically(out_dir / "README.md", lambda fh: fh.write(text.encode()))

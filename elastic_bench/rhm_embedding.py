@@ -33,7 +33,6 @@ class EmbeddingError(ValueError):
 def classical_mds(distances: np.ndarray, dimension: int) -> np.ndarray:
     """(s, d) Torgerson MDS: the top d eigenvectors of -J D^2 J / 2 (J centres), scaled by sqrt(eigenvalue);
     each column's sign makes its entry of largest magnitude positive (deterministic)."""
-    s = distances.shape[0]
     centred = -0.5 * (distances**2)
     centred -= centred.mean(axis=0, keepdims=True)
     centred -= centred.mean(axis=1, keepdims=True)
