@@ -141,10 +141,11 @@ def interrupt_after():
             raise KeyboardInterrupt
 
 
-def _screen_in_threads(screen, blocks, workers: int) -> list:
+def _screen_in_threads(screen, blocks, workers: int) -> None:
     """``screen`` of every block on the pool, BLAS single-threaded, every screen finished before returning."""
     with interrupt_after(), single_threaded_blas():
-        return list(_pool(workers).map(screen, blocks))
+        for _ in _pool(workers).map(screen, blocks):  # map's results are None; iterating waits for each screen
+            pass
 
 
 # ----------------------------------------------------------------------------------- verification
