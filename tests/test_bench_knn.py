@@ -1,6 +1,7 @@
 """The nearest-neighbour bench runs, and the tiled and one-tile searches it times agree."""
 
 import numpy as np
+import pytest
 
 from elastic_bench import knn
 from elastic_bench.bench.knn import main, timed_search
@@ -21,3 +22,9 @@ def test_timed_search_gives_the_exact_answer(rng):
     for tile in (16, 200):
         seconds, answer = timed_search(queries, points, 1, tile)
         assert seconds >= 0 and np.array_equal(answer, expected)
+
+
+def test_bench_refuses_a_repeat_below_one(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--sizes", "30x4", "--repeat", "0"])
+    assert stop.value.code == 2 and "--repeat" in capsys.readouterr().err

@@ -50,6 +50,8 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=3, help="runs of each search (the fastest is printed)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
+    if min(args.repeat, args.threads, args.tile_columns) < 1:
+        parser.error("--repeat, --threads and --tile-columns must be at least 1")
     rng = np.random.default_rng(args.seed)
     print(f"exact brute-force search, {args.threads} thread(s), {args.tile_columns} points per tile; "
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
