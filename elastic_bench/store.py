@@ -22,8 +22,19 @@ _SAFE = re.compile(r"[^A-Za-z0-9._=+-]+")
 
 
 def config_digest(*parts) -> str:
-    """Short stable hash of JSON-serializable configuration parts."""
-    return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()[:16]
+    """Short stable hash of JSON-serializable configuration parts. A ``_target_`` enters by the name it
+    instantiates, not its module path, so moving a class between modules keeps every stored result."""
+    return hashlib.sha256(json.dumps(_by_target_name(parts), sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def _by_target_name(value):
+    """``value`` with every ``_target_: pkg.module.Name`` replaced by ``Name``."""
+    if isinstance(value, dict):
+        return {key: item.rsplit(".", 1)[-1] if key == "_target_" and isinstance(item, str) else _by_target_name(item)
+                for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_by_target_name(item) for item in value]
+    return value
 
 
 def safe_name(name: str) -> str:

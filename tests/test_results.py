@@ -62,3 +62,13 @@ def test_a_changed_input_file_makes_a_stored_result_stale(tmp_path):
     assert after != before
     stale = RunStore(tmp_path / "run", {"p": after})
     assert not stale.is_done("m", "p", "d") and stale.rows({"m": "d"}) == []
+
+
+def test_config_digest_ignores_module_paths_of_targets():
+    from elastic_bench.store import config_digest
+
+    moved = config_digest({"refine": {"_target_": "elastic_bench.methods.refiners.zoomout.ZoomOut", "k_max": 150}})
+    before = config_digest({"refine": {"_target_": "elastic_bench.refiners.ZoomOut", "k_max": 150}})
+    assert moved == before
+    assert config_digest({"refine": {"_target_": "elastic_bench.refiners.ZoomOut", "k_max": 149}}) != before
+    assert config_digest({"refine": {"_target_": "elastic_bench.refiners.OtherRefiner", "k_max": 150}}) != before
