@@ -1,1 +1,1 @@
-"""The Hydra configs, installed as the package ``elastic_bench._conf`` (see ``elastic_bench.paths``)."""
+"""The Hydra configs, installed as the package ``elastic_bench._conf`` (see ``elastic_bench.core.paths``)."""

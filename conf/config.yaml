@@ -33,7 +33,7 @@ hydra:
     app_name: elastic-bench
   callbacks:   # report/index.html at the end of every run and sweep (report.html=false: none)
     html_report:
-      _target_: elastic_bench.html.callback.HtmlReport
+      _target_: elastic_bench.publish.html.callback.HtmlReport
   run:   # the overrides, bounded: paths reduced to their last component + hash, long names cut + hash
     dir: outputs/${name}/${eb.run_dirname:${hydra.overrides.task},${hydra.job.config.override_dirname.exclude_keys}}
   output_subdir: ${eb.hydra_subdir:${shard},${shard_count}}   # shards of one run: shards/I-of-N/.hydra

@@ -22,9 +22,9 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 if TYPE_CHECKING:  # pragma: no cover
     import numpy as np
 
-    from elastic_bench.basis import Basis
-    from elastic_bench.correspondence import Correspondence, PairInputs
-    from elastic_bench.mesh import Mesh
+    from elastic_bench.core.basis import Basis
+    from elastic_bench.core.correspondence import Correspondence, PairInputs
+    from elastic_bench.core.mesh import Mesh
 
 
 @runtime_checkable

@@ -20,7 +20,7 @@ methods:
   pyfm_zoomout:
     - {basis: lb, init: "${init}"}
     - basis: lb
-      refine: {_target_: elastic_bench.refiners.PyFMZoomOut, k_min: "${init.k}", k_max: "${refiner.k_max}", step: 1}
+      refine: {_target_: elastic_bench.methods.refine.pyfm.PyFMZoomOut, k_min: "${init.k}", k_max: "${refiner.k_max}", step: 1}
 figure:
   claim: "elastic outperforms ZoomOut (LB) and SmoothShells on both caricature pairs"
   quick: ["pairs=[homerA__homerB]", "refiner.k_max=30", "methods.smooth_shells.0.init.k_max=40",

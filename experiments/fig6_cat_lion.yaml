@@ -24,10 +24,10 @@ methods:
     - {basis: lb, init: "${init}"}
     - {basis: lb, refine: "${refiner}"}
   authors_init+elastic:
-    - {basis: lb, init: {_target_: elastic_bench.initializers.FileMapInit}}
+    - {basis: lb, init: {_target_: elastic_bench.methods.init.file_map.FileMapInit}}
     - {basis: elastic, refine: "${refiner}"}
   authors_init+zoomout:
-    - {basis: lb, init: {_target_: elastic_bench.initializers.FileMapInit}}
+    - {basis: lb, init: {_target_: elastic_bench.methods.init.file_map.FileMapInit}}
     - {basis: lb, refine: "${refiner}"}
 figure:
   claim: "from the same initial maps, the elastic basis gives a more accurate lion -> cat map than ZoomOut; elastic is also better than SmoothShells"

@@ -18,31 +18,31 @@ refiner: {k_max: 100, step: 5}
 methods:
   lb:
     - {basis: lb, init: "${init}"}
-    - {basis: lb, refine: {_target_: elastic_bench.refiners.ZoomOut, k_min: "${init.k}", k_max: "${refiner.k_max}", step: "${refiner.step}"}}
+    - {basis: lb, refine: {_target_: elastic_bench.methods.refine.zoomout.ZoomOut, k_min: "${init.k}", k_max: "${refiner.k_max}", step: "${refiner.step}"}}
   elastic:   # from the initializer's LB vertex map, at its k
     - {basis: lb, init: "${init}"}
-    - {basis: elastic, refine: {_target_: elastic_bench.refiners.ZoomOut, k_min: "${init.k}", k_max: "${refiner.k_max}", step: "${refiner.step}"}}
+    - {basis: elastic, refine: {_target_: elastic_bench.methods.refine.zoomout.ZoomOut, k_min: "${init.k}", k_max: "${refiner.k_max}", step: "${refiner.step}"}}
   lb_then_elastic:
     - {basis: lb, init: "${init}"}
-    - {basis: lb, refine: {_target_: elastic_bench.refiners.ZoomOut, k_min: "${init.k}", k_max: 20, step: "${refiner.step}"}}
-    - {basis: elastic, refine: {_target_: elastic_bench.refiners.ZoomOut, k_min: 20, k_max: "${refiner.k_max}", step: "${refiner.step}"}}
+    - {basis: lb, refine: {_target_: elastic_bench.methods.refine.zoomout.ZoomOut, k_min: "${init.k}", k_max: 20, step: "${refiner.step}"}}
+    - {basis: elastic, refine: {_target_: elastic_bench.methods.refine.zoomout.ZoomOut, k_min: 20, k_max: "${refiner.k_max}", step: "${refiner.step}"}}
   hybrid:   # (init.k, 0) -> (k_max, k_max), step functions an iteration, shared evenly
     - {basis: lb, init: "${init}"}
-    - {basis: hybrid, refine: {_target_: elastic_bench.refiners.HybridZoomOut, start: ["${init.k}", 0], end: ["${refiner.k_max}", "${refiner.k_max}"], step: "${refiner.step}"}}
+    - {basis: hybrid, refine: {_target_: elastic_bench.methods.refine.hybrid.HybridZoomOut, start: ["${init.k}", 0], end: ["${refiner.k_max}", "${refiner.k_max}"], step: "${refiner.step}"}}
   lb_then_hybrid:   # the hybrid paper's schedule: (20, 10) -> (k_max, k_max)
     - {basis: lb, init: "${init}"}
-    - {basis: lb, refine: {_target_: elastic_bench.refiners.ZoomOut, k_min: "${init.k}", k_max: 20, step: "${refiner.step}"}}
-    - {basis: hybrid, refine: {_target_: elastic_bench.refiners.HybridZoomOut, start: [20, 10], end: ["${refiner.k_max}", "${refiner.k_max}"], step: "${refiner.step}"}}
+    - {basis: lb, refine: {_target_: elastic_bench.methods.refine.zoomout.ZoomOut, k_min: "${init.k}", k_max: 20, step: "${refiner.step}"}}
+    - {basis: hybrid, refine: {_target_: elastic_bench.methods.refine.hybrid.HybridZoomOut, start: [20, 10], end: ["${refiner.k_max}", "${refiner.k_max}"], step: "${refiner.step}"}}
   auto:   # candidates = the lb, elastic and hybrid methods above, map for map (tests/test_hybrid.py)
     - {basis: lb, init: "${init}"}
     - basis: hybrid
       refine:
-        _target_: elastic_bench.refiners.AutoHybrid
+        _target_: elastic_bench.methods.refine.auto.AutoHybrid
         rule: combined
         candidates:
-          lb: {_target_: elastic_bench.refiners.HybridZoomOut, start: ["${init.k}", 0], end: ["${refiner.k_max}", 0], step: "${refiner.step}"}
-          elastic: {_target_: elastic_bench.refiners.HybridZoomOut, start: [0, "${init.k}"], end: [0, "${refiner.k_max}"], step: "${refiner.step}"}
-          hybrid: {_target_: elastic_bench.refiners.HybridZoomOut, start: ["${init.k}", 0], end: ["${refiner.k_max}", "${refiner.k_max}"], step: "${refiner.step}"}
+          lb: {_target_: elastic_bench.methods.refine.hybrid.HybridZoomOut, start: ["${init.k}", 0], end: ["${refiner.k_max}", 0], step: "${refiner.step}"}
+          elastic: {_target_: elastic_bench.methods.refine.hybrid.HybridZoomOut, start: [0, "${init.k}"], end: [0, "${refiner.k_max}"], step: "${refiner.step}"}
+          hybrid: {_target_: elastic_bench.methods.refine.hybrid.HybridZoomOut, start: ["${init.k}", 0], end: ["${refiner.k_max}", "${refiner.k_max}"], step: "${refiner.step}"}
 figure:
   claim: >-
     hybrid paper: up to 15% lower mean geodesic error on non-isometric pairs than either basis alone;

@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from elastic_bench.paths import data_root
+from elastic_bench.core.paths import data_root
 
 
 @pytest.fixture(scope="session")

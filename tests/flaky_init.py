@@ -5,7 +5,7 @@ this folder on PYTHONPATH)."""
 import time
 from dataclasses import dataclass
 
-from elastic_bench.initializers import LandmarkInit
+from elastic_bench.methods.init import LandmarkInit
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 import numpy as np
 import trimesh
 
-from elastic_bench.mesh import Mesh
+from elastic_bench.core.mesh import Mesh
 
 
 def icosphere(subdivisions: int = 2) -> Mesh:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from elastic_bench.ablations import pair_error_vs_k
+from elastic_bench.publish.ablations import pair_error_vs_k
 from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
 from elastic_bench.datasets.synthetic import SyntheticDataset

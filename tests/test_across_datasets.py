@@ -3,7 +3,7 @@
 import pandas as pd
 import pytest
 
-from elastic_bench import across_datasets as ad
+from elastic_bench.publish import across_datasets as ad
 
 
 def _rows():
@@ -59,8 +59,8 @@ def test_combine_runs_names_the_entries():
 
 
 def test_publish_datasets_writes_one_table_from_the_entries_runs(tmp_path):
-    from elastic_bench.config import experiment_config
-    from elastic_bench.figures import publish_datasets
+    from elastic_bench.app.config import experiment_config
+    from elastic_bench.publish.figures import publish_datasets
 
     cfg = experiment_config("hybrid_all", [])
     rows = _rows().assign(basis_seconds=2.0, eval_seconds=0.5, dataset="x")
@@ -80,8 +80,8 @@ def test_every_hybrid_all_entry_passes_the_checks_before_work(shared_data, tmp_p
     """Each entry of the published subset composes and builds everything a run checks before work (pair
     names, landmarks, stage sizes such as SHREC'20's k = 35 start against the LB-to-20 stage), and the
     SHREC'20 entry takes as many pairs from each of the paper's test sets 1-4."""
-    from elastic_bench.config import experiment_config
-    from elastic_bench.runner import Run
+    from elastic_bench.app.config import experiment_config
+    from elastic_bench.app.runner import Run
 
     entries = dict(experiment_config("hybrid_all", []).figure.datasets)
     assert "shrec20" in entries

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from elastic_bench import knn
+from elastic_bench.core import knn
 from elastic_bench.bench.knn import main, timed_search
 
 

@@ -1,9 +1,9 @@
-"""A baseline's run beside a published figure (elastic_bench.beside), on folders the test writes."""
+"""A baseline's run beside a published figure (elastic_bench.publish.beside), on folders the test writes."""
 
 import pandas as pd
 import pytest
 
-from elastic_bench.beside import BesideError, against_figure, main, side_by_side, summary, write
+from elastic_bench.publish.beside import BesideError, against_figure, main, side_by_side, summary, write
 
 
 def _folder(path, rows, judge="heat_idt(t_coef=1)"):

@@ -5,7 +5,7 @@ import pytest
 
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.mesh import Mesh
+from elastic_bench.core.mesh import Mesh
 from tests.meshes import icosphere
 
 

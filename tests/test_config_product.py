@@ -18,8 +18,8 @@ from hydra import compose, initialize_config_dir
 from hydra._internal.utils import _locate
 from omegaconf import OmegaConf
 
-from elastic_bench.paths import conf_dir
-from elastic_bench.runner import USER_ERRORS, Run
+from elastic_bench.core.paths import conf_dir
+from elastic_bench.app.runner import USER_ERRORS, Run
 from tests.test_datasets import folder_root, shrec_root  # noqa: F401  (fixtures)
 
 CONF = conf_dir()

@@ -6,9 +6,9 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from elastic_bench.config import ConfigError, build, build_bases, used_bases
-from elastic_bench.pipeline import build_methods
-from elastic_bench.paths import conf_dir, experiments_dir
+from elastic_bench.app.config import ConfigError, build, build_bases, used_bases
+from elastic_bench.app.config import build_methods
+from elastic_bench.core.paths import conf_dir, experiments_dir
 from tests.test_datasets import folder_root, shrec_root  # noqa: F401  (fixtures)
 
 CONF = conf_dir()
@@ -90,7 +90,7 @@ def test_build_errors_name_the_key():
     cfg.methods.lb[1] = {"basis": "nope", "refine": cfg.refiner}
     with pytest.raises(ConfigError, match=r"methods.lb\[1\] uses basis 'nope'"):
         build_methods(cfg)
-    cfg.methods.lb = [{"basis": "lb", "refine": {"_target_": "elastic_bench.refiners.ZoomOut"}}]
+    cfg.methods.lb = [{"basis": "lb", "refine": {"_target_": "elastic_bench.methods.refine.zoomout.ZoomOut"}}]
     with pytest.raises(ConfigError, match="first stage must be an initializer"):
         build_methods(cfg)
 
@@ -101,7 +101,7 @@ def test_data_root_follows_the_environment(monkeypatch, tmp_path):
 
 
 def test_empty_data_setting_means_the_default_not_the_cwd(monkeypatch, tmp_path):
-    from elastic_bench.paths import REPO_ROOT, cache_root, data_root
+    from elastic_bench.core.paths import REPO_ROOT, cache_root, data_root
 
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("ELASTIC_BENCH_DATA", "")
@@ -111,7 +111,7 @@ def test_empty_data_setting_means_the_default_not_the_cwd(monkeypatch, tmp_path)
 
 
 def test_auto_threads_respect_omp_num_threads(monkeypatch):
-    from elastic_bench.config import blas_threads
+    from elastic_bench.app.config import blas_threads
 
     monkeypatch.setattr("os.cpu_count", lambda: 8)
     monkeypatch.setenv("OMP_NUM_THREADS", "2")
@@ -121,7 +121,7 @@ def test_auto_threads_respect_omp_num_threads(monkeypatch):
 
 
 def test_blas_threads_split_among_parallel_jobs(monkeypatch):
-    from elastic_bench.config import blas_threads
+    from elastic_bench.app.config import blas_threads
 
     monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
     monkeypatch.setattr("os.cpu_count", lambda: 8)
@@ -171,7 +171,7 @@ def test_experiments_keep_their_own_initializer():
     ("init.k=0", "k must be positive"),
 ])
 def test_parameter_types_and_ranges_fail_when_built(override, message):
-    from elastic_bench.runner import check_config_keys
+    from elastic_bench.app.runner import check_config_keys
 
     cfg = compose_with([override])
     with pytest.raises(ConfigError, match=message.replace("(", r"\(")):
@@ -180,7 +180,7 @@ def test_parameter_types_and_ranges_fail_when_built(override, message):
 
 
 def test_added_keys_are_unknown():
-    from elastic_bench.config import unknown_keys
+    from elastic_bench.app.config import unknown_keys
 
     assert unknown_keys(compose_with(["+foo=1", "+eval.bar=2", "+cache.baz=3"])) == ["eval.bar", "cache.baz", "foo"]
     assert unknown_keys(compose_with([])) == []
@@ -227,10 +227,33 @@ def test_path_values_become_their_last_component_and_a_hash():
 
 
 def test_run_dirname_keeps_readable_names_and_bounds_bytes():
-    from elastic_bench.config import run_dirname
+    from elastic_bench.app.config import run_dirname
 
     task = ["refiner.k_max=10", "method=lb", "dataset.target_vertices=400", "dataset.source_vertices=300",
             "dataset.n_pairs=1", "bases.lb.k=20", "bases.elastic.k=20", "threads=1"]
     assert run_dirname(task, ["threads"]) == ",".join(sorted(task[:-1]))  # 130 characters: as Hydra names it
     name = run_dirname(["dataset.name='" + "é" * 300 + "'"])
     assert len(name.encode()) <= 200 and name.startswith("dataset.name='é")
+
+
+def test_every_target_in_every_yaml_resolves():
+    """Each ``_target_`` of every YAML (conf/, experiments/, launchers and callbacks included) names a class
+    or function that imports: a module that moved fails here, not in a user's run."""
+    import re
+
+    from hydra._internal.utils import _locate
+
+    from elastic_bench.core.paths import conf_dir
+
+    targets = {}
+    for path in sorted(conf_dir().rglob("*.yaml")):
+        for target in re.findall(r"_target_:\s*([\w.]+)", path.read_text()):
+            targets.setdefault(target, path.name)
+    assert len(targets) >= 20
+    broken = {}
+    for target, where in targets.items():
+        try:
+            _locate(target)
+        except Exception as exc:  # every broken target at once
+            broken[target] = f"{where}: {type(exc).__name__}"
+    assert not broken, broken

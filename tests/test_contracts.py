@@ -6,9 +6,9 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from elastic_bench import contracts as c
-from elastic_bench.config import build, build_bases
-from elastic_bench.pipeline import build_methods
-from elastic_bench.paths import conf_dir, experiments_dir
+from elastic_bench.app.config import build, build_bases
+from elastic_bench.app.config import build_methods
+from elastic_bench.core.paths import conf_dir, experiments_dir
 
 CONF = conf_dir()
 
@@ -37,9 +37,9 @@ def tiny_bases():
 
 def check_components(cfg, tiny_bases) -> int:
     """Checks the bases, method stages and judge that ``cfg`` builds; returns how many were checked."""
-    from elastic_bench.bases.hybrid import combine_bases
-    from elastic_bench.convert import HybridConverter, make_converter
-    from elastic_bench.refiners import HybridZoomOut
+    from elastic_bench.core.basis import combine_bases
+    from elastic_bench.core.convert import HybridConverter, make_converter
+    from elastic_bench.methods.refine import HybridZoomOut
 
     methods = build_methods(cfg)
     checked = 0
@@ -75,7 +75,7 @@ def test_every_group_option_satisfies_its_protocol(group, option, tiny_bases):
         assert_conforms(refiner, c.Refiner)
         if hasattr(refiner, "fast"):
             for fast in (True, False):
-                from elastic_bench.convert import make_converter
+                from elastic_bench.core.convert import make_converter
 
                 assert_conforms(make_converter(*tiny_bases, 10, refiner.regularized, fast), c.Converter)
     elif group == "geodesics":

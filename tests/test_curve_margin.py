@@ -1,9 +1,9 @@
-"""Where one method's curve lies above another's (elastic_bench.curve_margin), on frames the test writes."""
+"""Where one method's curve lies above another's (elastic_bench.publish.curve_margin), on frames the test writes."""
 
 import pandas as pd
 import pytest
 
-from elastic_bench.curve_margin import curve_margin, main
+from elastic_bench.publish.curve_margin import curve_margin, main
 
 
 def _curves(rows):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from elastic_bench.correspondence import PairInputs
+from elastic_bench.core.correspondence import PairInputs
 from elastic_bench.datasets import (
     BCICPDataset,
     CaricatureDataset,
@@ -13,11 +13,11 @@ from elastic_bench.datasets import (
     SHREC07Dataset,
 )
 from elastic_bench.datasets.base import check_range, read_indices, symmetry_permutation, vertex_count
-from elastic_bench.evaluate import point_errors
-from elastic_bench.scores import symmetric_aware
-from elastic_bench.geodesics import HeatGeodesics, pair_distances
-from elastic_bench.ground_truth import GroundTruthError
-from elastic_bench.mesh import load_mesh
+from elastic_bench.evaluation.evaluate import point_errors
+from elastic_bench.evaluation.scores import symmetric_aware
+from elastic_bench.evaluation.geodesics import HeatGeodesics, pair_distances
+from elastic_bench.core.ground_truth import GroundTruthError
+from elastic_bench.core.mesh import load_mesh
 from tests.meshes import icosphere
 
 

@@ -9,8 +9,8 @@ import scipy.linalg as sla
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.elastic import ElasticBasis, check_gram_rank, gram_condition
 from elastic_bench.bases.shell import shell_hessian
-from elastic_bench.basis import Basis, BasisError
-from elastic_bench.mesh import Mesh, load_mesh
+from elastic_bench.core.basis import Basis, BasisError
+from elastic_bench.core.mesh import Mesh, load_mesh
 from meshes import box, icosphere, open_grid
 
 

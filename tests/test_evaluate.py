@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
-from elastic_bench.evaluate import point_errors, set_distances
-from elastic_bench.scores import EvaluationError, area_under_curve, cumulative_curve, curves_frame, default_thresholds, pairs_frame, summarize, symmetric_aware
-from elastic_bench.geodesics import DijkstraGeodesics, ExactGeodesics, HeatGeodesics
-from elastic_bench.ground_truth import CorrespondingSets, GroundTruth, GroundTruthError
-from elastic_bench.mesh import Mesh, load_mesh
+from elastic_bench.evaluation.evaluate import point_errors, set_distances
+from elastic_bench.evaluation.scores import EvaluationError, area_under_curve, cumulative_curve, curves_frame, default_thresholds, pairs_frame, summarize, symmetric_aware
+from elastic_bench.evaluation.geodesics import DijkstraGeodesics, ExactGeodesics, HeatGeodesics
+from elastic_bench.core.ground_truth import CorrespondingSets, GroundTruth, GroundTruthError
+from elastic_bench.core.mesh import Mesh, load_mesh
 from tests.meshes import icosphere
 
 

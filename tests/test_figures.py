@@ -4,7 +4,7 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
-from elastic_bench.figures import group_tables, median_pair, pair_groups
+from elastic_bench.publish.figures import group_tables, median_pair, pair_groups
 
 
 def results_frame():
@@ -58,8 +58,8 @@ def test_groups_and_their_tables():
 
 def test_pair_names_in_experiment_files_are_strings():
     """YAML reads 61__78 as the integer 6178: pair names in experiment files must stay strings."""
-    from elastic_bench.config import experiment_config
-    from elastic_bench.figures import available
+    from elastic_bench.app.config import experiment_config
+    from elastic_bench.publish.figures import available
 
     for name in available():
         cfg = experiment_config(name, [])

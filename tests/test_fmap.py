@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from elastic_bench import fmap as fm
+from elastic_bench.core import fmap as fm
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.basis import Basis, BasisError
-from elastic_bench.knn import nearest_neighbors
-from elastic_bench.mesh import Mesh
-from elastic_bench.validation import check_reduced_mass
+from elastic_bench.core.basis import Basis, BasisError
+from elastic_bench.core.knn import nearest_neighbors
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.core.validation import check_reduced_mass
 from meshes import icosphere
 
 K = 30

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from elastic_bench.geodesics import (
+from elastic_bench.evaluation.geodesics import (
     DijkstraGeodesics,
     ExactGeodesics,
     FastMarchingGeodesics,
@@ -10,7 +10,7 @@ from elastic_bench.geodesics import (
     HeatGeodesics,
     pair_distances,
 )
-from elastic_bench.mesh import Mesh, load_mesh
+from elastic_bench.core.mesh import Mesh, load_mesh
 from tests.meshes import icosphere
 
 

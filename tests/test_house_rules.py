@@ -1,28 +1,24 @@
 """Rules of the house for imports (from the source, see ``tests/import_graph.py``, which also prints
-the whole graph and its height): low-level modules never reach up."""
+the whole graph and its height): the packages are layers, and no module reaches up.
+
+    core  <-  bases, evaluation, datasets, viz  <-  methods  <-  app  <-  publish  <-  bench
+
+A package may import its own modules and any lower layer; packages of one layer do not import each other.
+``elastic_bench.contracts`` (the plugin Protocols) imports nothing of ours at run time."""
 
 import pytest
 
 from tests.import_graph import graph, longest_chain
 
 P = "elastic_bench."
-APP = [P + m for m in ("runner", "config", "store", "results", "figures", "regress", "report", "ablations")]
-METHODS = [P + m for m in ("initializers", "refiners", "convert", "pipeline", "precise")]
-BASES = [P + "bases"]
-DATASETS = [P + "datasets"]
-EVALUATION = [P + m for m in ("evaluate", "scores", "geodesics", "geodesic_check")]
+LAYERS = [["core"], ["bases", "evaluation", "datasets", "viz"], ["methods"], ["app"], ["publish"], ["bench"]]
+LAYER = {package: level for level, packages in enumerate(LAYERS) for package in packages}
 
 
-def _within(module: str, prefixes) -> bool:
-    return any(module == p or module.startswith(p + ".") for p in prefixes)
-
-
-RULES = {  # importers -> what they may not import
-    "mesh and validation import nothing of ours": ([P + "mesh", P + "validation"], [P.rstrip(".")]),
-    "fmap and knn import no bases, datasets or app modules": ([P + "fmap", P + "knn"], BASES + DATASETS + APP),
-    "evaluation imports no methods and no bases": (EVALUATION, METHODS + BASES),
-    "datasets import no app modules": (DATASETS, APP),
-}
+def package_of(module: str) -> str | None:
+    """The top-level package of one of our modules (``elastic_bench.methods.rhm.energy`` -> ``methods``)."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 and parts[1] in LAYER else None
 
 
 @pytest.fixture(scope="module")
@@ -30,27 +26,50 @@ def edges():
     return graph()
 
 
-@pytest.mark.parametrize("rule", list(RULES))
-def test_house_rule(rule, edges):
-    importers, forbidden = RULES[rule]
-    broken = sorted(f"{m} -> {d}" for m, deps in edges.items() if _within(m, importers)
-                    for d in deps if _within(d, forbidden))
-    assert not broken, f"{rule}: {broken}"
+def test_every_module_lives_in_a_layer(edges):
+    loose = sorted(m for m in edges if package_of(m) is None and m not in ("elastic_bench", P + "contracts"))
+    assert not loose, f"modules outside the layered packages: {loose}"
 
 
-def test_the_rules_see_every_module_they_name(edges):
-    named = [m for importers, forbidden in RULES.values() for m in importers + forbidden if m != "elastic_bench"]
-    assert all(any(_within(m, [n]) for m in edges) for n in named), [n for n in named if not any(_within(m, [n]) for m in edges)]
+def test_no_import_reaches_up_or_sideways(edges):
+    broken = []
+    for module, deps in edges.items():
+        here = package_of(module)
+        for dep in deps:
+            there = package_of(dep)
+            if here is None or there is None or here == there:
+                continue
+            if LAYER[there] >= LAYER[here]:
+                broken.append(f"{module} -> {dep} ({'up' if LAYER[there] > LAYER[here] else 'sideways'})")
+    assert not broken, "imports against the layers: " + ", ".join(sorted(broken))
+
+
+def test_contracts_and_the_lowest_modules_import_nothing_of_ours(edges):
+    for module in (P + "contracts", P + "core.mesh", P + "core.validation"):
+        assert module in edges, module
+        assert not [d for d in edges[module] if d != "elastic_bench"], (module, edges[module])
 
 
 def test_the_graph_has_no_cycles_and_is_reported(edges):
     chain = longest_chain(edges)  # raises on an import cycle
-    assert 2 <= len(chain) <= 7  # 9 before issue 19 (regress -> figures -> ablations -> runner -> ...), 7 after
+    # publish.figures -> app.merge -> app.runner -> methods.init -> ... -> core.basis: 9 today, with the
+    # re-exporting package of the initializers one of them
+    assert 2 <= len(chain) <= 10
+
+
+def test_no_folder_is_a_flat_heap():
+    """A package holds at most about 15 modules (the datasets and their loaders excepted, one per dataset)."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent / "elastic_bench"
+    sizes = {str(d.relative_to(root.parent)): len([p for p in d.glob("*.py") if p.name != "__init__.py"])
+             for d in [root, *[p.parent for p in root.rglob("__init__.py")]]}
+    big = {d: n for d, n in sizes.items() if n > 15 and not d.endswith("datasets")}
+    assert not big, big
 
 
 def test_every_module_imports():
-    """A module whose imports name something that moved (e.g. to ``scores`` or ``convert``) fails here, not
-    when a user first runs it."""
+    """A module whose imports name something that moved fails here, not when a user first runs it."""
     import importlib
     import pkgutil
 

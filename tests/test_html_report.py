@@ -18,11 +18,11 @@ import pandas as pd
 import pytest
 from PIL import Image
 
-from elastic_bench.config import quick_overrides
-from elastic_bench.html.build import write_html_report
-from elastic_bench.html.pages import pair_page
-from elastic_bench.report import main as report_main
-from elastic_bench.store import RunStore
+from elastic_bench.app.config import quick_overrides
+from elastic_bench.publish.html.build import write_html_report
+from elastic_bench.publish.html.pages import pair_page
+from elastic_bench.publish.report import main as report_main
+from elastic_bench.app.store import RunStore
 
 pytestmark = pytest.mark.slow
 CHROMIUM_ARGS = ["--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
@@ -30,7 +30,7 @@ PAGE_TIMEOUT_MS = 240_000  # software WebGL on a busy 2-core machine
 
 
 def run_app(*args, cwd):
-    proc = subprocess.run([sys.executable, "-m", "elastic_bench.runner", *args], cwd=cwd, capture_output=True, text=True,
+    proc = subprocess.run([sys.executable, "-m", "elastic_bench.app.runner", *args], cwd=cwd, capture_output=True, text=True,
                           timeout=900, env={**os.environ, "MPLBACKEND": "Agg"})
     assert proc.returncode == 0, proc.stderr[-3000:]
     return proc
@@ -244,4 +244,4 @@ def test_report_html_false_skips_the_report(tmp_path):
     out = tmp_path / "out"
     run_app("dataset.n_pairs=1", "dataset.source_vertices=300", "dataset.target_vertices=400", "method=lb",
             "refiner.k_max=20", "bases.lb.k=20", "report.html=false", f"hydra.run.dir={out}", cwd=tmp_path)
-    assert (out / "results.csv").is_file() and (out / "run_info.json").is_file() and not (out / "report").exists()
+    assert (out / "results.csv").is_file() and (out / "provenance.json").is_file() and not (out / "report").exists()

@@ -7,21 +7,22 @@ import pytest
 import scipy.linalg as sla
 from hydra import compose, initialize_config_dir
 
-from elastic_bench import fmap as fm
+from elastic_bench.core import fmap as fm
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.elastic import ElasticBasis
-from elastic_bench.bases.hybrid import HybridBasis, combine_bases, split_basis
+from elastic_bench.bases.hybrid import HybridBasis
+from elastic_bench.core.basis import combine_bases, split_basis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.basis import BasisError
-from elastic_bench.config import ConfigError, build
-from elastic_bench.correspondence import Correspondence
+from elastic_bench.core.basis import BasisError
+from elastic_bench.app.config import ConfigError, build
+from elastic_bench.core.correspondence import Correspondence
 from elastic_bench.datasets.synthetic import SyntheticDataset
-from elastic_bench.initializers import LandmarkInit
-from elastic_bench.paths import conf_dir
-from elastic_bench.convert import HybridConverter
-from elastic_bench.refiners import AutoHybrid, HybridZoomOut, ZoomOut
-from elastic_bench.residuals import coverage, round_trip
-from elastic_bench.schedules import INTERLEAVINGS, ScheduleError, check_schedule, hybrid_schedule
+from elastic_bench.methods.init import LandmarkInit
+from elastic_bench.core.paths import conf_dir
+from elastic_bench.core.convert import HybridConverter
+from elastic_bench.methods.refine import AutoHybrid, HybridZoomOut, ZoomOut
+from elastic_bench.evaluation.residuals import coverage, round_trip
+from elastic_bench.methods.refine.schedules import INTERLEAVINGS, ScheduleError, check_schedule, hybrid_schedule
 
 K = 30
 
@@ -192,7 +193,7 @@ def _cfg(*overrides):
 
 
 def test_end_beyond_the_configured_basis_fails_before_work(tmp_path):
-    from elastic_bench.runner import Run
+    from elastic_bench.app.runner import Run
 
     cfg = _cfg("method=[hybrid,lb_then_hybrid,hybrid_auto]", "bases.elastic.k=30",
                "dataset.source_vertices=300", "dataset.target_vertices=300")
@@ -252,7 +253,7 @@ def test_the_run_records_the_automatic_choice_beside_the_symmetric_score(tmp_pat
     """The choice and residuals land in results.csv also for data with a symmetric ground truth."""
     import dataclasses
 
-    from elastic_bench.runner import Run
+    from elastic_bench.app.runner import Run
 
     cfg = _cfg("method=hybrid_auto", "refiner.k_max=12", "dataset.n_pairs=1", "dataset.source_vertices=300",
                "dataset.target_vertices=300", f"cache.dir={tmp_path / 'cache'}")

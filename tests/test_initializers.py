@@ -7,15 +7,15 @@ true image of every source vertex.
 import numpy as np
 import pytest
 
-from elastic_bench import fmap as fm
-from elastic_bench import initializers as init
+from elastic_bench.core import fmap as fm
+from elastic_bench.methods import init as init
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.basis import BasisError
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.ground_truth import GroundTruth
-from elastic_bench.initializers import InitializerError
-from elastic_bench.mesh import load_mesh
+from elastic_bench.core.basis import BasisError
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.core.ground_truth import GroundTruth
+from elastic_bench.methods.init import InitializerError
+from elastic_bench.core.mesh import load_mesh
 from meshes import icosphere
 
 SOURCE, TARGET = "tr_reg_080", "tr_reg_081"
@@ -193,9 +193,9 @@ def test_landmark_init_maps_the_chosen_features_to_their_partners_at_k5(shared_d
 
     from elastic_bench.bases.elastic import ElasticBasis
     from elastic_bench.datasets import SHREC07Dataset
-    from elastic_bench.evaluate import point_errors
-    from elastic_bench.geodesics import HeatGeodesics
-    from elastic_bench.paths import experiments_dir
+    from elastic_bench.evaluation.evaluate import point_errors
+    from elastic_bench.evaluation.geodesics import HeatGeodesics
+    from elastic_bench.core.paths import experiments_dir
 
     chosen = OmegaConf.load(experiments_dir() / "fig4_shrec07.yaml").dataset.landmarks
     ds = SHREC07Dataset(shared_data / "shrec07_plane_bird", landmarks=OmegaConf.to_container(chosen))

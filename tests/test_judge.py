@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
-from elastic_bench.geodesic_check import (
+from elastic_bench.evaluation.geodesic_check import (
     GeodesicCheckError,
     GeodesicCheckWarning,
     SelfCheck,
@@ -16,8 +16,8 @@ from elastic_bench.geodesic_check import (
     deviation,
     sliver_sphere,
 )
-from elastic_bench.geodesics import DijkstraGeodesics, ExactGeodesics, HeatGeodesics
-from elastic_bench.mesh import load_mesh
+from elastic_bench.evaluation.geodesics import DijkstraGeodesics, ExactGeodesics, HeatGeodesics
+from elastic_bench.core.mesh import load_mesh
 from tests.meshes import sliver_plane
 from tests.test_geodesics import CountingBackend
 
@@ -40,8 +40,8 @@ def test_the_configured_default_is_the_validated_judge():
     """What every run scores with (conf/geodesics/heat.yaml) is the backend this file validates."""
     from hydra import compose, initialize_config_dir
 
-    from elastic_bench.config import build
-    from elastic_bench.paths import conf_dir
+    from elastic_bench.app.config import build
+    from elastic_bench.core.paths import conf_dir
 
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         assert build(compose("config"), "eval.geodesics") == HeatGeodesics()

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from elastic_bench import knn
-from elastic_bench.knn import NearestNeighborError, nearest_neighbors
+from elastic_bench.core import knn
+from elastic_bench.core.knn import NearestNeighborError, nearest_neighbors
 
 
 def naive(queries, points):

@@ -1,17 +1,17 @@
-"""LAB (elastic_bench/bases/lab*.py, elastic_bench/lab_method.py): the Dirichlet-Steklov basis, its limit
+"""LAB (elastic_bench/methods/lab/, elastic_bench/methods/lab/method.py): the Dirichlet-Steklov basis, its limit
 as the disks shrink, exact landmarks, an isometric pair against its initializations, determinism and
 clear errors for bad landmarks."""
 
 import numpy as np
 import pytest
 
-from elastic_bench.bases.lab import LandmarkAdaptedBasis
-from elastic_bench.bases.lab_disks import LandmarkError
+from elastic_bench.methods.lab.basis import LandmarkAdaptedBasis
+from elastic_bench.methods.lab.disks import LandmarkError
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.lab_method import LandmarkAdaptedMatching
-from elastic_bench.mesh import Mesh
-from elastic_bench.sampling import farthest_points as _farthest
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.methods.lab.method import LandmarkAdaptedMatching
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.core.sampling import farthest_points as _farthest
 from tests.meshes import icosphere
 from tests.test_smooth_shells import bumpy
 

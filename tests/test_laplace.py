@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis, cotan_laplacian
-from elastic_bench.basis import BasisError
-from elastic_bench.mesh import load_mesh
+from elastic_bench.core.basis import BasisError
+from elastic_bench.core.mesh import load_mesh
 from tests.meshes import icosphere, open_grid
 
 

@@ -5,7 +5,7 @@ import warnings
 import numpy as np
 import pytest
 
-from elastic_bench.mesh import Mesh, MeshError, MeshWarning, load_mesh
+from elastic_bench.core.mesh import Mesh, MeshError, MeshWarning, load_mesh
 from tests.meshes import box, icosphere, open_grid
 
 

@@ -10,14 +10,14 @@ import pytest
 
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.correspondence import PairInputs
+from elastic_bench.core.correspondence import PairInputs
 from elastic_bench.datasets import BCICPDataset
-from elastic_bench.evaluate import point_errors
-from elastic_bench.geodesics import GeodesicCache, HeatGeodesics
-from elastic_bench.ground_truth import GroundTruth
-from elastic_bench.initializers import DescriptorInit
-from elastic_bench.mesh import Mesh
-from elastic_bench.orientation_check import choose_weight, seeded_test_pairs, tuning_pairs
+from elastic_bench.evaluation.evaluate import point_errors
+from elastic_bench.evaluation.geodesics import GeodesicCache, HeatGeodesics
+from elastic_bench.core.ground_truth import GroundTruth
+from elastic_bench.methods.init import DescriptorInit
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.publish.orientation_check import choose_weight, seeded_test_pairs, tuning_pairs
 
 pytestmark = pytest.mark.slow
 

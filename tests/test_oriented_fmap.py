@@ -1,4 +1,4 @@
-"""The BCICP release's initial-map objective (elastic_bench.oriented_fmap): its discrete operators, its
+"""The BCICP release's initial-map objective (elastic_bench.methods.init.orientation): its discrete operators, its
 gradient, its minimizer, and the sign of its orientation term on a mirrored shape."""
 
 import numpy as np
@@ -6,14 +6,14 @@ import pytest
 
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.correspondence import PairInputs
+from elastic_bench.core.correspondence import PairInputs
 from elastic_bench.datasets import BCICPDataset
-from elastic_bench.evaluate import point_errors
-from elastic_bench.geodesics import GeodesicCache, HeatGeodesics
-from elastic_bench.ground_truth import GroundTruth
-from elastic_bench.initializers import InitializerError, OrientedDescriptorInit
-from elastic_bench.mesh import Mesh
-from elastic_bench import oriented_fmap as of
+from elastic_bench.evaluation.evaluate import point_errors
+from elastic_bench.evaluation.geodesics import GeodesicCache, HeatGeodesics
+from elastic_bench.core.ground_truth import GroundTruth
+from elastic_bench.methods.init import InitializerError, OrientedDescriptorInit
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.methods.init import orientation as of
 from tests.meshes import open_grid
 
 

@@ -3,7 +3,7 @@
 import pandas as pd
 import pytest
 
-from elastic_bench.pair_success import main, pair_success
+from elastic_bench.publish.pair_success import main, pair_success
 
 
 def _results():

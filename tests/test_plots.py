@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from elastic_bench.plots import (
+from elastic_bench.viz.plots import (
     DPI,
     cumulative_figure,
     error_vs_k_figure,
@@ -131,7 +131,7 @@ def test_colours_are_stable_per_label_and_follow_the_method_family(rng):
 @pytest.mark.slow
 def test_colours_do_not_depend_on_the_process_hash_seed():
     labels = ["elastic k=100", "some new method", "LB variant 3"]
-    code = f"from elastic_bench.plots import method_color; print([method_color(l) for l in {labels!r}])"
+    code = f"from elastic_bench.viz.plots import method_color; print([method_color(l) for l in {labels!r}])"
     outputs = {
         subprocess.run(
             [sys.executable, "-c", code], env={**os.environ, "PYTHONHASHSEED": seed}, capture_output=True, text=True, check=True

@@ -4,15 +4,15 @@ to the vertex map's."""
 import numpy as np
 import pytest
 
-from elastic_bench import fmap as fm
+from elastic_bench.core import fmap as fm
 from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
 from elastic_bench.datasets import BCICPDataset, CaricatureDataset
-from elastic_bench.evaluate import point_errors, point_map_errors
-from elastic_bench.scores import EvaluationError
-from elastic_bench.geodesics import HeatGeodesics
-from elastic_bench.ground_truth import GroundTruth
-from elastic_bench.precise import point_positions, project_to_triangles, vertex_to_point
+from elastic_bench.evaluation.evaluate import point_errors, point_map_errors
+from elastic_bench.evaluation.scores import EvaluationError
+from elastic_bench.evaluation.geodesics import HeatGeodesics
+from elastic_bench.core.ground_truth import GroundTruth
+from elastic_bench.core.precise import point_positions, project_to_triangles, vertex_to_point
 from tests.meshes import icosphere
 
 

@@ -7,16 +7,16 @@ true image of every source vertex (the ground truth extended to all vertices by 
 import numpy as np
 import pytest
 
-from elastic_bench import fmap as fm
+from elastic_bench.core import fmap as fm
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.basis import Basis, BasisError
-from elastic_bench.correspondence import Correspondence
-from elastic_bench.ground_truth import GroundTruth
-from elastic_bench.mesh import load_mesh
-from elastic_bench.convert import OrthonormalConverter
-from elastic_bench.refiners import DirectConversion, PyFMZoomOut, ZoomOut
+from elastic_bench.core.basis import Basis, BasisError
+from elastic_bench.core.correspondence import Correspondence
+from elastic_bench.core.ground_truth import GroundTruth
+from elastic_bench.core.mesh import load_mesh
+from elastic_bench.core.convert import OrthonormalConverter
+from elastic_bench.methods.refine import DirectConversion, PyFMZoomOut, ZoomOut
 
 K_MAX = 150
 SOURCE, TARGET = "tr_reg_080", "tr_reg_081"

@@ -3,7 +3,7 @@
 import pandas as pd
 import pytest
 
-from elastic_bench.regress import BASELINES, compare_error_vs_k, load_suite
+from elastic_bench.publish.regress import BASELINES, compare_error_vs_k, load_suite
 
 
 def write_table(folder, errors):
@@ -33,7 +33,7 @@ def test_every_suite_member_has_its_baseline_files():
 
 
 def test_check_runs_every_member_and_ends_with_a_summary(tmp_path, capsys):
-    from elastic_bench.regress import main
+    from elastic_bench.publish.regress import main
 
     baselines = tmp_path / "baselines"
     (baselines / "good").mkdir(parents=True)
@@ -54,7 +54,7 @@ def test_check_runs_every_member_and_ends_with_a_summary(tmp_path, capsys):
 
 def test_missing_baselines_are_a_one_line_error(tmp_path, capsys):
     """A wheel install has no results/regression: the command says where the baselines are."""
-    from elastic_bench.regress import main
+    from elastic_bench.publish.regress import main
 
     with pytest.raises(SystemExit) as exit_:
         main(["check", "--baselines", str(tmp_path)])

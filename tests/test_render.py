@@ -4,9 +4,9 @@ import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
-from elastic_bench import render
-from elastic_bench.mesh import Mesh, load_mesh
-from elastic_bench.render import (
+from elastic_bench.viz import render
+from elastic_bench.core.mesh import Mesh, load_mesh
+from elastic_bench.viz.render import (
     LIGHT_DIRECTION,
     normal_colors,
     rasterize,

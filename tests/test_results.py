@@ -2,8 +2,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from elastic_bench.results import summary_table
-from elastic_bench.store import FileDigests, RunStore
+from elastic_bench.app.results import summary_table
+from elastic_bench.app.store import FileDigests, RunStore
 
 
 def _rows(method, means, **extra):
@@ -65,10 +65,10 @@ def test_a_changed_input_file_makes_a_stored_result_stale(tmp_path):
 
 
 def test_config_digest_ignores_module_paths_of_targets():
-    from elastic_bench.store import config_digest
+    from elastic_bench.app.store import config_digest
 
     moved = config_digest({"refine": {"_target_": "elastic_bench.methods.refiners.zoomout.ZoomOut", "k_max": 150}})
-    before = config_digest({"refine": {"_target_": "elastic_bench.refiners.ZoomOut", "k_max": 150}})
+    before = config_digest({"refine": {"_target_": "elastic_bench.methods.refine.zoomout.ZoomOut", "k_max": 150}})
     assert moved == before
-    assert config_digest({"refine": {"_target_": "elastic_bench.refiners.ZoomOut", "k_max": 149}}) != before
-    assert config_digest({"refine": {"_target_": "elastic_bench.refiners.OtherRefiner", "k_max": 150}}) != before
+    assert config_digest({"refine": {"_target_": "elastic_bench.methods.refine.zoomout.ZoomOut", "k_max": 149}}) != before
+    assert config_digest({"refine": {"_target_": "elastic_bench.methods.refine.OtherRefiner", "k_max": 150}}) != before

@@ -1,17 +1,17 @@
-"""Reversible Harmonic Maps (elastic_bench/rhm*.py): the geodesic embedding, the precise projection it
+"""Reversible Harmonic Maps (elastic_bench/methods/rhm/): the geodesic embedding, the precise projection it
 uses, the energy and residual over the iterations, an isometric pair, determinism and clear errors."""
 
 import numpy as np
 import pytest
 
 from elastic_bench.bases.laplace import cotan_laplacian
-from elastic_bench.correspondence import Correspondence, PairInputs
-from elastic_bench.geodesics import HeatGeodesics
-from elastic_bench.mesh import Mesh
-from elastic_bench.precise import project_to_nearby_triangles, project_to_triangles
-from elastic_bench.rhm import PointMap, RHMError, RHMSettings, Surface, reverse_vertex_map, reversible_harmonic_maps
-from elastic_bench.rhm_embedding import GeodesicEmbedding, classical_mds, smacof, stress
-from elastic_bench.rhm_method import ReversibleHarmonicMaps
+from elastic_bench.core.correspondence import Correspondence, PairInputs
+from elastic_bench.evaluation.geodesics import HeatGeodesics
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.core.precise import project_to_nearby_triangles, project_to_triangles
+from elastic_bench.methods.rhm.energy import PointMap, RHMError, RHMSettings, Surface, reverse_vertex_map, reversible_harmonic_maps
+from elastic_bench.methods.rhm.embedding import GeodesicEmbedding, classical_mds, smacof, stress
+from elastic_bench.methods.rhm.method import ReversibleHarmonicMaps
 from tests.test_smooth_shells import bumpy, rotated
 
 EMBED = GeodesicEmbedding(dimension=8, samples=120, smacof_iterations=30)

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from elastic_bench.regress import Tolerances, compare
+from elastic_bench.publish.regress import Tolerances, compare
 
 pytestmark = pytest.mark.slow  # every test runs the app in a subprocess (7-45 s each)
 
@@ -25,7 +25,7 @@ RUN_FILES = ["results.csv", "curves.csv", "cumulative.png", "median.png", "summa
 
 def run_app(*args, cwd, check=True, env=None):
     env = {**os.environ, "MPLBACKEND": "Agg", **(env or {})}
-    proc = subprocess.run([sys.executable, "-m", "elastic_bench.runner", *args], cwd=cwd, env=env,
+    proc = subprocess.run([sys.executable, "-m", "elastic_bench.app.runner", *args], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=600)
     if check and proc.returncode != 0:
         raise AssertionError(f"elastic-bench {' '.join(args)} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
@@ -171,7 +171,7 @@ def test_sweep_survives_a_failing_job(tmp_path):
 
 def test_report_aggregates_runs(default_run, tmp_path):
     out, _ = default_run
-    from elastic_bench.report import write_report
+    from elastic_bench.publish.report import write_report
 
     text = write_report([out], tmp_path / "report")
     for name in ("results.csv", "curves.csv", "cumulative.png", "median.png", "summary.md"):
@@ -181,7 +181,7 @@ def test_report_aggregates_runs(default_run, tmp_path):
 
 def test_report_pools_runs_of_one_method_over_different_pairs(default_run, tmp_path, capsys):
     """Per-pair jobs of one method are one method in the report, with the curves of the pooled pairs."""
-    from elastic_bench.report import main as report_main
+    from elastic_bench.publish.report import main as report_main
 
     out, _ = default_run
     for pair in ("pair00", "pair01"):
@@ -223,7 +223,7 @@ def folder_data(tmp_path):
     from tests.meshes import icosphere
     from tests.test_datasets import write_lines, write_off
 
-    from elastic_bench.mesh import Mesh
+    from elastic_bench.core.mesh import Mesh
 
     root = tmp_path / "data"
     sphere = icosphere(2)
@@ -306,7 +306,7 @@ def test_sigint_writes_results_for_the_finished_pairs_and_says_how_to_resume(tmp
     args = [*SMALL, "dataset.n_pairs=8", "method=lb", f"hydra.run.dir={out}"]
     # The child takes Ctrl-C as a terminal gives it: a suite run in the background (``nohup ... &``) hands its
     # children SIGINT ignored, and Python keeps an ignored SIGINT ignored.
-    proc = subprocess.Popen([sys.executable, "-m", "elastic_bench.runner", *args], cwd=tmp_path,
+    proc = subprocess.Popen([sys.executable, "-m", "elastic_bench.app.runner", *args], cwd=tmp_path,
                             env={**os.environ, "MPLBACKEND": "Agg"}, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     first = out / "pairs" / "lb" / "pair00.npz"
@@ -326,7 +326,7 @@ def test_sigint_writes_results_for_the_finished_pairs_and_says_how_to_resume(tmp
 
 def readme_running_commands() -> list[list[str]]:
     """The ``elastic-bench`` lines of the README's Running section, as override lists (comments dropped)."""
-    from elastic_bench.paths import REPO_ROOT
+    from elastic_bench.core.paths import REPO_ROOT
 
     text = (REPO_ROOT / "README.md").read_text()
     section = text[text.index("## Running"):text.index("## Sweeps")]
@@ -340,8 +340,8 @@ def test_every_readme_running_command_passes_the_checks_before_work(shared_data,
     the point where the README's FAUST example used to fail on every pair after 80 s of bases."""
     from hydra import compose, initialize_config_dir
 
-    from elastic_bench.paths import conf_dir
-    from elastic_bench.runner import Run
+    from elastic_bench.core.paths import conf_dir
+    from elastic_bench.app.runner import Run
 
     commands = readme_running_commands()
     assert len(commands) >= 5 and ["dataset=faust_5k", "pairs=3"] in commands
@@ -382,8 +382,8 @@ def test_precise_option_reports_both_maps_and_the_pictures_use_it(tmp_path):
     tests/test_precise.py holds it to 5% on real pairs.)"""
     from omegaconf import OmegaConf
 
-    from elastic_bench.figures import render_pictures
-    from elastic_bench.store import RunStore
+    from elastic_bench.publish.figures import render_pictures
+    from elastic_bench.app.store import RunStore
 
     out = tmp_path / "out"
     run_app(*SMALL, "eval.precise=true", f"hydra.run.dir={out}", cwd=tmp_path)

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from elastic_bench.shards import Shard, ShardError, hydra_subdir, parse_shard
+from elastic_bench.app.shards import Shard, ShardError, hydra_subdir, parse_shard
 
 SMALL = ["dataset.n_pairs=3", "dataset.source_vertices=300", "dataset.target_vertices=400",
          "refiner.k_max=20", "bases.lb.k=20", "bases.elastic.k=20"]
@@ -17,7 +17,7 @@ TIMINGS = ["basis_seconds", "method_seconds", "eval_seconds"]
 
 
 def run_app(*args, cwd, check=True):
-    proc = subprocess.run([sys.executable, "-m", "elastic_bench.runner", *args], cwd=cwd, capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "elastic_bench.app.runner", *args], cwd=cwd, capture_output=True,
                           text=True, timeout=600, env={**os.environ, "MPLBACKEND": "Agg"})
     if check and proc.returncode != 0:
         raise AssertionError(f"elastic-bench {' '.join(args)} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
@@ -86,7 +86,7 @@ def assert_same_outputs(single, merged):
 
 @pytest.mark.slow
 def test_merged_shards_equal_one_process_and_list_missing_pairs(tmp_path, capsys):
-    from elastic_bench.report import main as report_main
+    from elastic_bench.publish.report import main as report_main
 
     single = tmp_path / "single"
     run_app(*SMALL, "method=lb", f"hydra.run.dir={single}", cwd=tmp_path)
@@ -116,7 +116,7 @@ def test_merged_shards_equal_one_process_and_list_missing_pairs(tmp_path, capsys
 
 
 def test_figure_shards_must_be_positive(capsys):
-    from elastic_bench.figures import main as figure_main
+    from elastic_bench.publish.figures import main as figure_main
 
     with pytest.raises(SystemExit):
         figure_main(["fig2_creases", "--shards", "0"])
@@ -125,7 +125,7 @@ def test_figure_shards_must_be_positive(capsys):
 
 @pytest.mark.slow
 def test_figure_runs_shards_merges_and_publishes(tmp_path, monkeypatch):
-    from elastic_bench import figures
+    from elastic_bench.publish import figures
 
     monkeypatch.setattr(figures, "project_root", lambda: tmp_path)
     assert figures.main(["fig2_creases", "--quick", "--shards", "2", "dataset.n_pairs=2"]) == 0

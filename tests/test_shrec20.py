@@ -7,9 +7,9 @@ import scipy.io
 from omegaconf import OmegaConf
 
 from elastic_bench.datasets import DatasetError, SHREC20Dataset
-from elastic_bench.ground_truth import GroundTruthError
-from elastic_bench.mesh import load_mesh
-from elastic_bench.paths import experiments_dir
+from elastic_bench.core.ground_truth import GroundTruthError
+from elastic_bench.core.mesh import load_mesh
+from elastic_bench.core.paths import experiments_dir
 from tests.meshes import icosphere
 
 FIG8_LANDMARKS = list(OmegaConf.load(experiments_dir() / "fig8_shrec20.yaml").dataset.landmarks)

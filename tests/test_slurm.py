@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from elastic_bench.report import main as report_main
+from elastic_bench.publish.report import main as report_main
 from slurm_cluster import LocalSlurm, missing_programs
 from test_shards import assert_same_outputs, recomputed, stored_files
 
@@ -58,7 +58,7 @@ def client_env(cluster) -> dict:
 
 def app(cluster, *args, cwd) -> tuple[list[str], dict]:
     """The command and subprocess settings of ``elastic-bench ARGS``."""
-    return [sys.executable, "-m", "elastic_bench.runner", *args], dict(
+    return [sys.executable, "-m", "elastic_bench.app.runner", *args], dict(
         cwd=cwd, env=client_env(cluster), text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
 
 

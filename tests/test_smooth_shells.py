@@ -1,17 +1,17 @@
-"""Smooth Shells (elastic_bench/smooth_shells*.py): the shells, fidelity on copies, determinism, the
+"""Smooth Shells (elastic_bench/methods/smooth_shells/): the shells, fidelity on copies, determinism, the
 objective of every level, and clear errors."""
 
 import numpy as np
 import pytest
 
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.mesh import Mesh, load_mesh
-from elastic_bench.smooth_shells import (
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.core.mesh import Mesh, load_mesh
+from elastic_bench.methods.smooth_shells.shells import (
     ShellPair, SmoothShellsError, farthest_point_samples, fmap_update, LevelSettings, shell, shell_size, sigmoid_weights,
     vertex_normals,
 )
-from elastic_bench.smooth_shells_method import SmoothShells, level_schedule
+from elastic_bench.methods.smooth_shells.method import SmoothShells, level_schedule
 from tests.meshes import icosphere
 
 SMALL = dict(k_max=30, n_levels=8, mcmc_proposals=4, samples=300)

@@ -13,9 +13,9 @@ import scipy.sparse as sp
 from elastic_bench.bases.eigen import smallest_eigenpairs
 from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis, cotan_laplacian
-from elastic_bench.geodesics import HeatGeodesics
-from elastic_bench.mesh import Mesh
-from elastic_bench.sparse_factor import BACKENDS, ENV_VAR, FactorError, available_backends, factorize, resolve_backend
+from elastic_bench.evaluation.geodesics import HeatGeodesics
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.core.sparse_factor import BACKENDS, ENV_VAR, FactorError, available_backends, factorize, resolve_backend
 from meshes import icosphere
 
 

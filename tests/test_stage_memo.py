@@ -9,11 +9,11 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.initializers import IdentityInit
-from elastic_bench.paths import conf_dir
-from elastic_bench.pipeline import Method, Stage, StageMemo, prefix_keys, run_method
-from elastic_bench.refiners import ZoomOut
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.methods.init import IdentityInit
+from elastic_bench.core.paths import conf_dir
+from elastic_bench.methods.pipeline import Method, Stage, StageMemo, prefix_keys, run_method
+from elastic_bench.methods.refine import ZoomOut
 from meshes import icosphere
 
 CALLS = []
@@ -104,7 +104,7 @@ def test_a_step_without_a_plain_configuration_is_never_shared(setting):
 
 
 def test_the_runner_shares_the_fig7_initialization_and_says_so(tmp_path):
-    from elastic_bench.runner import Run
+    from elastic_bench.app.runner import Run
 
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         cfg = compose("config", overrides=[

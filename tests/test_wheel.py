@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from elastic_bench.paths import REPO_ROOT
+from elastic_bench.core.paths import REPO_ROOT
 
 TINY_RUN = ["dataset.n_pairs=1", "dataset.source_vertices=300", "dataset.target_vertices=400",
             "refiner.k_max=20", "bases.lb.k=20", "bases.elastic.k=20"]
@@ -46,7 +46,7 @@ def wheel_venv(tmp_path_factory) -> tuple[Path, dict]:
     assert "elastic_bench/_conf/config.yaml" in names
     assert "elastic_bench/_conf/experiments/fig5_caricature.yaml" in names  # through conf/experiments -> ../experiments
     assert "elastic_bench/datasets/registry/faust_5k.txt" in names
-    assert "elastic_bench/basis.py" in names and "elastic_bench/bases/basis.py" not in names
+    assert "elastic_bench/core/basis.py" in names and "elastic_bench/bases/basis.py" not in names
     venv = tmp / "venv"
     if os.environ.get("ELASTIC_BENCH_WHEEL_DEPS") == "install":
         _run([sys.executable, "-m", "venv", str(venv)], tmp, env)
@@ -66,7 +66,7 @@ def test_the_wheel_runs_from_an_unrelated_directory(wheel_venv, tmp_path):
     venv, env = wheel_venv
     bin_ = venv / "bin"
     where = _run([str(bin_ / "python"), "-c",
-                  "import elastic_bench, elastic_bench.paths as p; print(elastic_bench.__file__); print(p.conf_dir()); print(p.in_checkout())"],
+                  "import elastic_bench, elastic_bench.core.paths as p; print(elastic_bench.__file__); print(p.conf_dir()); print(p.in_checkout())"],
                  tmp_path, env).split()
     assert all(Path(w).is_relative_to(venv) for w in where[:2]), where  # the wheel's copy, not the checkout's
     assert where[2] == "False"

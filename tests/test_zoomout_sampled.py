@@ -5,12 +5,12 @@ import pytest
 
 from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.initializers import IdentityInit
-from elastic_bench.mesh import Mesh
-from elastic_bench.pipeline import Method, Stage, run_method
-from elastic_bench.refiners import ZoomOut
-from elastic_bench.zoomout_sampled import SampledZoomOut, sample_mesh
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.methods.init import IdentityInit
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.methods.pipeline import Method, Stage, run_method
+from elastic_bench.methods.refine import ZoomOut
+from elastic_bench.methods.refine.sampled import SampledZoomOut, sample_mesh
 from meshes import icosphere
 
 
@@ -41,7 +41,7 @@ def test_with_every_vertex_as_a_sample_it_is_the_faithful_zoomout(pair, bases, r
 def test_few_samples_keep_a_true_start_near_the_truth(pair, bases):
     """The target is the source deformed, so the identity is the true map: from it, 300 of 642 vertices as
     samples end far closer to the truth than a random map (about 0.36 on these unit-area shapes)."""
-    from elastic_bench.correspondence import Correspondence
+    from elastic_bench.core.correspondence import Correspondence
 
     truth = np.arange(pair[0].n_vertices)
     sampled = SampledZoomOut(6, 30, samples=300)(Correspondence(truth), *bases, pair=PairInputs("p", *pair))

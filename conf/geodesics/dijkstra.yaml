@@ -1,3 +1,3 @@
 # @package eval.geodesics
 # Shortest paths along mesh edges, as in the authors' code (overestimates geodesic distances).
-_target_: elastic_bench.geodesics.DijkstraGeodesics
+_target_: elastic_bench.evaluation.geodesics.DijkstraGeodesics

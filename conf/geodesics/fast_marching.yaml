@@ -1,3 +1,3 @@
 # @package eval.geodesics
 # Fast marching (potpourri3d); fails on non-manifold vertices (SCAPE's pinched vertex).
-_target_: elastic_bench.geodesics.FastMarchingGeodesics
+_target_: elastic_bench.evaluation.geodesics.FastMarchingGeodesics

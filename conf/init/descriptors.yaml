@@ -1,5 +1,5 @@
 # LB functional map from WKS descriptors, landmarks and Laplacian commutativity (paper Sec. 5.2).
-_target_: elastic_bench.initializers.DescriptorInit
+_target_: elastic_bench.methods.init.descriptors.DescriptorInit
 k: 20
 n_descriptors: 100       # WKS energies
 k_descriptors: 128       # LB functions the descriptors are computed from

@@ -1,4 +1,4 @@
 # The identity functional map of size k.
-_target_: elastic_bench.initializers.IdentityInit
+_target_: elastic_bench.methods.init.identity.IdentityInit
 k: 5
 regularized: true        # vertex map by Eq. 13 (false: Eq. 16)

@@ -7,7 +7,7 @@ hybrid:
   - {basis: lb, init: "${init}"}
   - basis: hybrid
     refine:
-      _target_: elastic_bench.refiners.HybridZoomOut
+      _target_: elastic_bench.methods.refine.hybrid.HybridZoomOut
       start: [null, 0]
       end: [100, 100]
       step: 1

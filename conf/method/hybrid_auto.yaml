@@ -7,9 +7,9 @@ hybrid_auto:
   - {basis: lb, init: "${init}"}
   - basis: hybrid
     refine:
-      _target_: elastic_bench.refiners.AutoHybrid
+      _target_: elastic_bench.methods.refine.auto.AutoHybrid
       rule: combined
       candidates:
-        lb: {_target_: elastic_bench.refiners.HybridZoomOut, start: [null, 0], end: [100, 0], step: 1, regularized: true}
-        elastic: {_target_: elastic_bench.refiners.HybridZoomOut, start: [0, null], end: [0, 100], step: 1, regularized: true}
-        hybrid: {_target_: elastic_bench.refiners.HybridZoomOut, start: [null, 0], end: [100, 100], step: 1, regularized: true}
+        lb: {_target_: elastic_bench.methods.refine.hybrid.HybridZoomOut, start: [null, 0], end: [100, 0], step: 1, regularized: true}
+        elastic: {_target_: elastic_bench.methods.refine.hybrid.HybridZoomOut, start: [0, null], end: [0, 100], step: 1, regularized: true}
+        hybrid: {_target_: elastic_bench.methods.refine.hybrid.HybridZoomOut, start: [null, 0], end: [100, 100], step: 1, regularized: true}

@@ -5,5 +5,5 @@
 lb_then_elastic:
   - {basis: lb, init: "${init}"}
   - basis: lb
-    refine: {_target_: elastic_bench.refiners.ZoomOut, k_max: 20, step: 1}
+    refine: {_target_: elastic_bench.methods.refine.zoomout.ZoomOut, k_max: 20, step: 1}
   - {basis: elastic, refine: "${refiner}"}

@@ -5,10 +5,10 @@
 lb_then_hybrid:
   - {basis: lb, init: "${init}"}
   - basis: lb
-    refine: {_target_: elastic_bench.refiners.ZoomOut, k_max: 20, step: 1}
+    refine: {_target_: elastic_bench.methods.refine.zoomout.ZoomOut, k_max: 20, step: 1}
   - basis: hybrid
     refine:
-      _target_: elastic_bench.refiners.HybridZoomOut
+      _target_: elastic_bench.methods.refine.hybrid.HybridZoomOut
       start: [20, 10]
       end: [100, 100]
       step: 1

@@ -5,10 +5,10 @@
 methods:
   rhm_from_descriptors:
     - basis: lb
-      init: {_target_: elastic_bench.initializers.DescriptorInit, k: 20, landmarks: false}
+      init: {_target_: elastic_bench.methods.init.descriptors.DescriptorInit, k: 20, landmarks: false}
     - basis: lb   # unused by RHM (it reads the meshes); a stage names a basis
       refine:
-        _target_: elastic_bench.rhm_method.ReversibleHarmonicMaps
+        _target_: elastic_bench.methods.rhm.method.ReversibleHarmonicMaps
         dimension: 8
         samples: 500
         smacof_iterations: 100

@@ -1,5 +1,5 @@
 # @package _global_
-# SmoothShells (Eisenberger, Laehner and Cremers, CVPR 2020): elastic_bench/smooth_shells*.py.
+# SmoothShells (Eisenberger, Laehner and Cremers, CVPR 2020): elastic_bench/methods/smooth_shells/.
 # One initializer-free stage in its own LB basis (constant kept, k_max + sigmoid_width - 1 functions).
 # Defaults are the authors' (their release's standardparams.m / layeredmatching.m / initMCMC.m /
 # smoothshapesigmoid.m; values are facts, the code is ours): the comment names each one's origin.
@@ -13,7 +13,7 @@ methods:
   smooth_shells:
     - basis: smooth_shells
       init:
-        _target_: elastic_bench.smooth_shells_method.SmoothShells
+        _target_: elastic_bench.methods.smooth_shells.method.SmoothShells
         k_max: 500                   # kMax: largest shell (Sec. 6: "k = 500")
         n_levels: 50                 # kArrayLength: levels 20 + round(linspace(1, (k_max-20)^(1/4), 50)^4)
         sigmoid_width: 10            # smoothThresh: functions from s_k = 1/2 (i = k) down to truncation (Eq. 2)

@@ -1,5 +1,5 @@
 # pyFM's zoomout_refine as the external reference (orthonormal LB basis only).
-_target_: elastic_bench.refiners.PyFMZoomOut
+_target_: elastic_bench.methods.refine.pyfm.PyFMZoomOut
 k_min: null              # null: the start map's size (the initializer's k), 20 for a map without one
 k_max: 100
 step: 1

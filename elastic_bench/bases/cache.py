@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from elastic_bench import __version__
-from elastic_bench.basis import Basis
-from elastic_bench.io import mesh_digest, write_atomically
-from elastic_bench.mesh import Mesh
-from elastic_bench.paths import cache_root
-from elastic_bench.sparse_factor import DEFAULT as DEFAULT_FACTOR, default_backend
+from elastic_bench.core.basis import Basis
+from elastic_bench.core.io import mesh_digest, write_atomically
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.core.paths import cache_root
+from elastic_bench.core.sparse_factor import DEFAULT as DEFAULT_FACTOR, default_backend
 
 _ARRAYS = ("functions", "mass", "eigenvalues")
 

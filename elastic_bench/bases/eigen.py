@@ -7,7 +7,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from threadpoolctl import threadpool_limits
 
-from elastic_bench.sparse_factor import SUPERLU_SPD, factorize
+from elastic_bench.core.sparse_factor import SUPERLU_SPD, factorize
 
 
 def fixed_start_vector(size: int) -> np.ndarray:
@@ -32,7 +32,7 @@ def smallest_eigenpairs(stiffness: sp.spmatrix, mass_diagonal: np.ndarray, k: in
 
     For speed the problem is scaled to the standard problem ``D K D y = lambda y`` with ``D = M^{-1/2}``,
     ``x = D y``, and ``D K D - shift I`` (symmetric positive definite) is factorized by
-    :func:`elastic_bench.sparse_factor.factorize` (``backend``: SuperLU in symmetric mode, :data:`SUPERLU_SPD`, by
+    :func:`elastic_bench.core.sparse_factor.factorize` (``backend``: SuperLU in symmetric mode, :data:`SUPERLU_SPD`, by
     default; CHOLMOD when asked for); the back-ends agree to round-off.
     BLAS runs single-threaded there: ARPACK's many small level-2 calls lose more to thread synchronization
     than they gain (2-10x slower with two threads on a loaded 2-core machine).

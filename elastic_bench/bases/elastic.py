@@ -15,8 +15,8 @@ from scipy.sparse.linalg import ArpackNoConvergence
 
 from elastic_bench.bases.eigen import smallest_eigenpairs
 from elastic_bench.bases.shell import shell_hessian
-from elastic_bench.basis import Basis, BasisError
-from elastic_bench.mesh import MASS_KINDS, Mesh
+from elastic_bench.core.basis import Basis, BasisError
+from elastic_bench.core.mesh import MASS_KINDS, Mesh
 
 RIGID_MOTIONS = 6
 

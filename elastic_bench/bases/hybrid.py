@@ -13,36 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
 
-from elastic_bench.basis import Basis, BasisError
-
-KIND = "hybrid"
-
-
-def combine_bases(lb: Basis, elastic: Basis) -> Basis:
-    """The hybrid basis of one mesh: LB functions first, then elastic ones; both must be scalar and share
-    the lumped mass (the block-wise formulas apply one mass to both)."""
-    if lb.n_vertices != elastic.n_vertices:
-        raise BasisError(f"hybrid basis: the LB basis has {lb.n_vertices} vertices, the elastic {elastic.n_vertices}")
-    if lb.n_channels != 1 or elastic.n_channels != 1:
-        raise BasisError("hybrid basis: both parts must be scalar (use the projected elastic basis, vector: false)")
-    if not np.allclose(lb.mass, elastic.mass, rtol=1e-12, atol=0):
-        raise BasisError("hybrid basis: the LB and elastic bases use different lumped masses (set the same `mass:`)")
-    functions = np.concatenate([lb.functions, elastic.functions], axis=2)
-    params = {"kind": KIND, "split": lb.k, "lb": dict(lb.params), "elastic": dict(elastic.params)}
-    return Basis(functions, lb.mass, np.concatenate([lb.eigenvalues, elastic.eigenvalues]), KIND, params)
-
-
-def split_basis(basis: Basis) -> tuple[Basis, Basis]:
-    """(LB part, elastic part) of a hybrid basis made by :func:`combine_bases`."""
-    if basis.kind != KIND or "split" not in basis.params:
-        raise BasisError(f"expected a hybrid basis (bases.NAME: hybrid), got a {basis.kind} basis")
-    s = int(basis.params["split"])
-    f, ev = basis.functions, basis.eigenvalues
-    return (Basis(f[:, :, :s], basis.mass, ev[:s], "lb", basis.params.get("lb", {})),
-            Basis(f[:, :, s:], basis.mass, ev[s:], "elastic", basis.params.get("elastic", {})))
-
+from elastic_bench.core.basis import HYBRID_KIND as KIND, Basis, BasisError, combine_bases
 
 @dataclass(frozen=True)
 class HybridBasis:

@@ -8,8 +8,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from elastic_bench.bases.eigen import smallest_eigenpairs
-from elastic_bench.basis import Basis, BasisError
-from elastic_bench.mesh import MASS_KINDS, Mesh
+from elastic_bench.core.basis import Basis, BasisError
+from elastic_bench.core.mesh import MASS_KINDS, Mesh
 
 
 def cotan_laplacian(mesh: Mesh) -> sp.csr_matrix:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from elastic_bench.mesh import Mesh
+from elastic_bench.core.mesh import Mesh
 
 
 def _dof_index(vertex_ids: np.ndarray, n: int) -> np.ndarray:

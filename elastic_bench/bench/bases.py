@@ -4,7 +4,7 @@ Per mesh (unit area): shell Hessian assembly, elastic eigensolve and whole elast
 ``scipy.sparse.linalg.eigsh(H, k + 6, M=Mbar, sigma=shift, which='LM')`` on the same assembled matrix and the
 ratio of the two, the same bare call with BLAS limited to one thread (what our solve uses) and that ratio, the LB
 basis (k functions), and a cache hit (BasisCache in a temporary folder). With several ``--backends`` (default:
-every installed sparse factorization, :mod:`elastic_bench.sparse_factor`) each mesh gets one row per back-end in
+every installed sparse factorization, :mod:`elastic_bench.core.sparse_factor`) each mesh gets one row per back-end in
 the same run, the bare eigsh (the same for all) only in the first. Peak memory is the rise of the process's
 resident set (Linux VmHWM, reset before the step) over its size before that step. Times are wall seconds, best of
 ``--repeat`` runs (assembly and cache hit: at least 5); the machine is shared, so the load average is printed too.
@@ -30,9 +30,9 @@ from elastic_bench.bases.elastic import RIGID_MOTIONS, ElasticBasis
 from elastic_bench.bases.eigen import smallest_eigenpairs
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
 from elastic_bench.bases.shell import shell_hessian
-from elastic_bench.mesh import Mesh, load_mesh
-from elastic_bench.paths import data_root
-from elastic_bench.sparse_factor import ENV_VAR, available_backends
+from elastic_bench.core.mesh import Mesh, load_mesh
+from elastic_bench.core.paths import data_root
+from elastic_bench.core.sparse_factor import ENV_VAR, available_backends
 
 SIZES = {
     "1k": "synthetic capsule (1026 vertices)",

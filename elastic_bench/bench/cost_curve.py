@@ -20,7 +20,7 @@ threads; on a shared machine the figure that load does not inflate), ``child_cpu
   the ground truth (extended to every vertex by :meth:`GroundTruth.vertex_map`) with every image moved to a
   neighbour;
 - ``zoomout_sampled``: the same schedule on 1000 farthest-point samples per shape and one full-resolution search
-  at the end (``refiner=zoomout_sampled``, :mod:`elastic_bench.zoomout_sampled`), the fast alternative;
+  at the end (``refiner=zoomout_sampled``, :mod:`elastic_bench.methods.refine.sampled`), the fast alternative;
 - ``evaluation``: the Kim et al. errors of that start map at the first ``--points`` ground-truth points with the
   default judge of ``conf/`` (``eval.geodesics``); each point is wrong, so every point costs a distance row.
 
@@ -47,10 +47,10 @@ import numpy as np
 import pandas as pd
 import trimesh
 
-from elastic_bench.ground_truth import GroundTruth
-from elastic_bench.io import write_atomically
-from elastic_bench.mesh import Mesh, load_mesh
-from elastic_bench.paths import cache_root, data_root
+from elastic_bench.core.ground_truth import GroundTruth
+from elastic_bench.core.io import write_atomically
+from elastic_bench.core.mesh import Mesh, load_mesh
+from elastic_bench.core.paths import cache_root, data_root
 
 STAGES = ("assembly", "elastic", "lb", "zoomout", "zoomout_sampled", "evaluation")
 NEEDS = {"zoomout": "lb", "zoomout_sampled": "lb"}  # a stage that reads another's stored output
@@ -126,7 +126,7 @@ def _stage_work(stage: str, settings: Settings, level: int):
     from elastic_bench.bases.cache import BasisCache
     from elastic_bench.bases.elastic import ElasticBasis
     from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-    from elastic_bench.correspondence import Correspondence, PairInputs
+    from elastic_bench.core.correspondence import Correspondence, PairInputs
 
     work = Path(settings.work)
     source, target = (_read_mesh(work / f"level{level}_{side}.npz") for side in ("source", "target"))
@@ -149,20 +149,20 @@ def _stage_work(stage: str, settings: Settings, level: int):
         return lambda: lb.compute(source), store
     start = _neighbour_map(gt.vertex_map(source), target)
     if stage == "zoomout":
-        from elastic_bench.refiners import ZoomOut
+        from elastic_bench.methods.refine import ZoomOut
 
         b1, b2 = (cache.get(lb, m) for m in (source, target))
         refiner = ZoomOut(k_min=settings.k_min, k_max=settings.k)
         return lambda: refiner(Correspondence(start), b1, b2), None
     if stage == "zoomout_sampled":
-        from elastic_bench.zoomout_sampled import SampledZoomOut
+        from elastic_bench.methods.refine.sampled import SampledZoomOut
 
         b1, b2 = (cache.get(lb, m) for m in (source, target))
         refiner, pair = SampledZoomOut(k_min=settings.k_min, k_max=settings.k), PairInputs("pair", source, target)
         return lambda: refiner(Correspondence(start), b1, b2, pair), None
     if stage == "evaluation":
-        from elastic_bench.config import build, compose_run
-        from elastic_bench.evaluate import point_errors
+        from elastic_bench.app.config import build, compose_run
+        from elastic_bench.evaluation.evaluate import point_errors
 
         judge = build(compose_run([]), "eval.geodesics")
         return lambda: point_errors(start, target, gt, judge), None
@@ -287,7 +287,7 @@ def plot(table: pd.DataFrame, path: Path) -> Path:
     """Log-log seconds (wall and CPU) and peak GB against vertices, one colour per stage; limits hit are crosses."""
     from matplotlib.figure import Figure
 
-    from elastic_bench.plots import save_figure
+    from elastic_bench.viz.plots import save_figure
 
     fig = Figure(figsize=(10, 4), layout="constrained")
     axes = fig.subplots(1, 2)

@@ -24,13 +24,13 @@ import time
 import numpy as np
 
 from elastic_bench.datasets import BCICPDataset, CaricatureDataset
-from elastic_bench.evaluate import point_errors
-from elastic_bench.scores import area_under_curve, default_thresholds
-from elastic_bench.geodesic_check import check_sources, deviation, sliver_sphere
-from elastic_bench.geodesics import DijkstraGeodesics, ExactGeodesics, FastMarchingGeodesics, HeatGeodesics
-from elastic_bench.mesh import load_mesh
-from elastic_bench.ground_truth import GroundTruth
-from elastic_bench.paths import data_root
+from elastic_bench.evaluation.evaluate import point_errors
+from elastic_bench.evaluation.scores import area_under_curve, default_thresholds
+from elastic_bench.evaluation.geodesic_check import check_sources, deviation, sliver_sphere
+from elastic_bench.evaluation.geodesics import DijkstraGeodesics, ExactGeodesics, FastMarchingGeodesics, HeatGeodesics
+from elastic_bench.core.mesh import load_mesh
+from elastic_bench.core.ground_truth import GroundTruth
+from elastic_bench.core.paths import data_root
 
 BACKENDS = {
     "heat": HeatGeodesics,

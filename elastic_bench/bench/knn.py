@@ -3,7 +3,7 @@
 ``python -m elastic_bench.bench knn [--sizes 5000x50 5000x150 20000x50 80000x50] [--threads 1] [--tile-columns T] [--repeat 3]``
 
 For each size N x d: N random points in d dimensions and N queries (a permutation of them plus noise), searched by
-:func:`elastic_bench.knn.nearest_neighbors` (backend ``brute``) with the default tiling (``TILE_COLUMNS`` points per
+:func:`elastic_bench.core.knn.nearest_neighbors` (backend ``brute``) with the default tiling (``TILE_COLUMNS`` points per
 tile; ``--tile-columns`` sets another) and with a single tile of all N points (the screen before tiling). Prints the wall seconds and the effective
 rate of the float32 screening product (2 N^2 (d + 1) flops) of the fastest of ``--repeat`` runs each, their ratio,
 and checks that both answers are equal.
@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from elastic_bench import knn
+from elastic_bench.core import knn
 
 
 def _size(text: str) -> tuple[int, int]:

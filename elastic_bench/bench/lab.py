@@ -18,12 +18,12 @@ import time
 
 import numpy as np
 
-from elastic_bench.bases.lab import LandmarkAdaptedBasis
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.lab_method import LandmarkAdaptedMatching
-from elastic_bench.mesh import load_mesh
-from elastic_bench.paths import data_root
-from elastic_bench.sampling import farthest_points
+from elastic_bench.methods.lab.basis import LandmarkAdaptedBasis
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.methods.lab.method import LandmarkAdaptedMatching
+from elastic_bench.core.mesh import load_mesh
+from elastic_bench.core.paths import data_root
+from elastic_bench.core.sampling import farthest_points
 
 
 def faust_pair(root, pair: str, n_landmarks: int):

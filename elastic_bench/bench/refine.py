@@ -4,7 +4,7 @@
 
 For the LB and the (projected) elastic basis, from the same start vertex map (the ground truth seen
 through a k_min x k_min functional map in the first basis listed), prints the wall and CPU time of
-- ours: :class:`elastic_bench.refiners.ZoomOut` (orthonormalized fast path, exact blocked search);
+- ours: :class:`elastic_bench.methods.refine.zoomout.ZoomOut` (orthonormalized fast path, exact blocked search);
 - the floor: the summed time of the bare nearest-neighbour searches of the same iterations;
 - pyFM's ``zoomout_refine`` on the same LB arrays (LB only), with its default threading;
 - the authors' style (reimplemented here): reduced masses, a matrix square root and inverses at every
@@ -27,16 +27,16 @@ import scipy.linalg as sla
 from scipy.spatial import KDTree
 
 from elastic_bench.bases.cache import BasisCache
-from elastic_bench.bases.hybrid import combine_bases
+from elastic_bench.core.basis import combine_bases
 from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.correspondence import Correspondence
-from elastic_bench.ground_truth import GroundTruth
-from elastic_bench.knn import nearest_neighbors, single_threaded_blas
-from elastic_bench.mesh import load_mesh
-from elastic_bench.paths import data_root
-from elastic_bench.convert import OrthonormalConverter
-from elastic_bench.refiners import DirectConversion, HybridZoomOut, PyFMZoomOut, ZoomOut
+from elastic_bench.core.correspondence import Correspondence
+from elastic_bench.core.ground_truth import GroundTruth
+from elastic_bench.core.knn import nearest_neighbors, single_threaded_blas
+from elastic_bench.core.mesh import load_mesh
+from elastic_bench.core.paths import data_root
+from elastic_bench.core.convert import OrthonormalConverter
+from elastic_bench.methods.refine import DirectConversion, HybridZoomOut, PyFMZoomOut, ZoomOut
 
 
 def authors_style_zoomout(p2p, basis1, basis2, refiner: ZoomOut) -> np.ndarray:

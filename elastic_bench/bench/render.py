@@ -11,8 +11,8 @@ import time
 
 import trimesh
 
-from elastic_bench.mesh import Mesh, load_mesh
-from elastic_bench.render import normal_colors, render_mesh
+from elastic_bench.core.mesh import Mesh, load_mesh
+from elastic_bench.viz.render import normal_colors, render_mesh
 
 
 def _best_time(fn, repeat: int) -> float:

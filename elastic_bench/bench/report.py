@@ -17,10 +17,10 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from elastic_bench.config import build, experiment_config
-from elastic_bench.html.build import write_html_report
-from elastic_bench.paths import REPO_ROOT
-from elastic_bench.store import RunStore
+from elastic_bench.app.config import build, experiment_config
+from elastic_bench.publish.html.build import write_html_report
+from elastic_bench.core.paths import REPO_ROOT
+from elastic_bench.app.store import RunStore
 
 
 def stand_in_run(figure: str, run: Path):

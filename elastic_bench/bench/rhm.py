@@ -19,12 +19,12 @@ import time
 import numpy as np
 
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis, cotan_laplacian
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.initializers import DescriptorInit
-from elastic_bench.mesh import load_mesh
-from elastic_bench.paths import data_root
-from elastic_bench.rhm import RHMSettings, Surface, reverse_vertex_map, reversible_harmonic_maps
-from elastic_bench.rhm_embedding import GeodesicEmbedding, biharmonic_extension, classical_mds, smacof
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.methods.init import DescriptorInit
+from elastic_bench.core.mesh import load_mesh
+from elastic_bench.core.paths import data_root
+from elastic_bench.methods.rhm.energy import RHMSettings, Surface, reverse_vertex_map, reversible_harmonic_maps
+from elastic_bench.methods.rhm.embedding import GeodesicEmbedding, biharmonic_extension, classical_mds, smacof
 
 
 def timed_embedding(mesh, embed: GeodesicEmbedding):

@@ -18,10 +18,10 @@ import time
 import numpy as np
 
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.mesh import load_mesh
-from elastic_bench.paths import data_root
-from elastic_bench.smooth_shells_method import SmoothShells
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.core.mesh import load_mesh
+from elastic_bench.core.paths import data_root
+from elastic_bench.methods.smooth_shells.method import SmoothShells
 
 
 def main(argv=None) -> int:

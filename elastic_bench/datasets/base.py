@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from elastic_bench.correspondence import PairInputs
-from elastic_bench.ground_truth import CorrespondingSets, GroundTruth, GroundTruthError
-from elastic_bench.mesh import MESH_SUFFIXES, Mesh, load_mesh, off_vertex_count
-from elastic_bench.paths import DATA_ENV
+from elastic_bench.core.correspondence import PairInputs
+from elastic_bench.core.ground_truth import CorrespondingSets, GroundTruth, GroundTruthError
+from elastic_bench.core.mesh import MESH_SUFFIXES, Mesh, load_mesh, off_vertex_count
+from elastic_bench.core.paths import DATA_ENV
 
 PAIR_SEPARATOR = "__"
 

@@ -38,7 +38,7 @@ from elastic_bench.datasets.base import (
     read_table,
     require_file,
 )
-from elastic_bench.ground_truth import GroundTruth, GroundTruthError
+from elastic_bench.core.ground_truth import GroundTruth, GroundTruthError
 
 
 def shape_class(shape: str) -> str:

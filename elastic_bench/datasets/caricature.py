@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from elastic_bench.datasets.base import Annotations, FileDataset, PairSpec, check_length, check_range, resolve_pairs
-from elastic_bench.ground_truth import GroundTruth
+from elastic_bench.core.ground_truth import GroundTruth
 
 CARICATURE_PAIRS = (("homerA", "homerB"), ("headA", "headB"))
 

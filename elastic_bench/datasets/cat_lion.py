@@ -26,7 +26,7 @@ from elastic_bench.datasets.base import (
     check_length,
     check_range,
 )
-from elastic_bench.ground_truth import GroundTruth, GroundTruthError
+from elastic_bench.core.ground_truth import GroundTruth, GroundTruthError
 
 GROUND_TRUTHS = ("lion2cat", "markers")
 

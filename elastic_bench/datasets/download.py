@@ -23,7 +23,7 @@ from urllib.parse import unquote, urlparse
 from urllib.request import url2pathname
 
 from elastic_bench.datasets.base import DatasetError
-from elastic_bench.paths import DATA_ENV, cache_root, data_root
+from elastic_bench.core.paths import DATA_ENV, cache_root, data_root
 
 REGISTRY_DIR = Path(__file__).with_name("registry")
 

@@ -28,7 +28,7 @@ from elastic_bench.datasets.base import (
     read_table,
     read_pair_list,
 )
-from elastic_bench.ground_truth import GroundTruth, GroundTruthError
+from elastic_bench.core.ground_truth import GroundTruth, GroundTruthError
 
 
 class FolderDataset(FileDataset):

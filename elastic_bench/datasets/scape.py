@@ -25,7 +25,7 @@ from elastic_bench.datasets.base import (
     resolve_pairs,
     symmetry_permutation,
 )
-from elastic_bench.ground_truth import GroundTruth
+from elastic_bench.core.ground_truth import GroundTruth
 
 
 class SCAPEDataset(FileDataset):

@@ -38,7 +38,7 @@ from elastic_bench.datasets.base import (
     resolve_pairs,
     symmetry_permutation,
 )
-from elastic_bench.ground_truth import GroundTruth
+from elastic_bench.core.ground_truth import GroundTruth
 
 CLASS_SIZE = 20
 # The benchmark's own README.txt: class numbers and names.

@@ -32,7 +32,7 @@ from elastic_bench.datasets.base import (
     read_indices_array,
     require_file,
 )
-from elastic_bench.ground_truth import GroundTruth, GroundTruthError
+from elastic_bench.core.ground_truth import GroundTruth, GroundTruthError
 
 TEST_SETS = (1, 2, 3, 4)
 

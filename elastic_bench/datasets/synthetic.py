@@ -31,9 +31,9 @@ import numpy as np
 from scipy.spatial import ConvexHull, cKDTree
 
 from elastic_bench.datasets.base import Dataset, DatasetError, LoadedPair, PairFacts
-from elastic_bench.ground_truth import CorrespondingSets, GroundTruth
-from elastic_bench.mesh import Mesh
-from elastic_bench.sampling import farthest_points
+from elastic_bench.core.ground_truth import CorrespondingSets, GroundTruth
+from elastic_bench.core.mesh import Mesh
+from elastic_bench.core.sampling import farthest_points
 
 KINDS = ("features", "cut_spheres")
 

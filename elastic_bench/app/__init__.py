@@ -1,0 +1,1 @@
+"""The application: config schema, runner, per-pair store, shards and merge, run outputs."""

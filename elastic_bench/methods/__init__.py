@@ -1,0 +1,1 @@
+"""Correspondence methods: initializers, refiners, the stage pipeline, and one subpackage per published baseline."""

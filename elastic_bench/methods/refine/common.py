@@ -1,0 +1,43 @@
+"""What every refiner shares: the start's vertex map, the first size k_min, whether the start's
+functional map can be used as it is.
+
+Refiners are stages that turn a correspondence into a better one in a given pair of bases.
+
+Every refiner is a small frozen dataclass configured by constructor arguments (a Hydra ``_target_``)
+with ``__call__(start: Correspondence, basis1: Basis, basis2: Basis) -> Correspondence``. The vertex
+map is the common currency: any refiner's output can start the next stage, possibly in another basis.
+A result's ``history`` holds this stage's entries only (``step``, ``k``, ``seconds``); the runner
+concatenates the stages'. The contracts of refiners and converters are the Protocols
+:class:`elastic_bench.contracts.Refiner` and :class:`elastic_bench.contracts.Converter`.
+"""
+
+from __future__ import annotations
+
+
+import numpy as np
+
+from elastic_bench.core.basis import Basis
+from elastic_bench.core.correspondence import Correspondence
+from elastic_bench.core.validation import vertex_map
+
+
+def start_vertex_map(start: Correspondence, basis1: Basis, basis2: Basis) -> np.ndarray:
+    return vertex_map(start.p2p, basis2.n_vertices, basis1.n_vertices, "start vertex map", integral_floats=True)
+
+
+START_K = 20  # k_min of a refiner whose start has no size (a vertex map read from a file)
+
+
+def start_k(k_min: int | None, start: Correspondence) -> int:
+    """A refiner's first size: ``k_min`` when set, else the start's own size (:attr:`Correspondence.k`:
+    an LB initializer's k, the previous stage's final k), else :data:`START_K`. This is what lets a method
+    chain stages without naming another config group's sizes."""
+    if k_min is not None:
+        return k_min
+    return start.k if start.k is not None else START_K
+
+
+def usable_start_fmap(start: Correspondence, basis1: Basis, k: int) -> bool:
+    return start.fmap is not None and start.fmap_basis == basis1.tag and start.fmap.shape == (k, k)
+
+

@@ -1,0 +1,1 @@
+"""Reversible Harmonic Maps (Ezuz, Solomon and Ben-Chen, ACM TOG 2019)."""

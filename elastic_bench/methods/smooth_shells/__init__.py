@@ -1,0 +1,1 @@
+"""Smooth Shells (Eisenberger, Laehner and Cremers, CVPR 2020)."""

@@ -1,0 +1,1 @@
+"""Drawing: mesh renders and error-curve plots."""
