@@ -67,3 +67,21 @@ def test_pair_names_in_experiment_files_are_strings():
         render = cfg.figure.get("render") if cfg.figure else None
         listed += list(render.get("pairs", [])) if render else []
         assert all(isinstance(p, str) for p in listed), f"{name}: pair names {listed} must be quoted strings"
+
+
+def test_every_publication_has_its_provenance():
+    """Each ``results/<figure>/`` says what produced it (``provenance.json``): measured by the figure command,
+    or reconstructed from its README and git history where the run folder is gone (``reconstructed``)."""
+    import json
+
+    from elastic_bench.core.paths import REPO_ROOT
+
+    folders = [p for p in sorted((REPO_ROOT / "results").iterdir()) if p.is_dir()]
+    assert len(folders) >= 10
+    for folder in folders:
+        record = json.loads((folder / "provenance.json").read_text())
+        for key in ("command", "git_commit", "wall_seconds", "pairs", "started", "cpu_seconds"):
+            assert key in record, (folder.name, key)
+        if (folder / "results.csv").is_file():
+            assert record["pairs"] == sorted(pd.read_csv(folder / "results.csv")["pair"].unique().tolist()), folder.name
+        assert record.get("reconstructed") or record["started"] and record["cpu_seconds"] is not None, folder.name

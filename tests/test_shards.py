@@ -1,9 +1,11 @@
 """Pair shards (``shard=I shard_count=N``) and their merge: bad values fail before work, shards cover the
 pairs once, and the merged shards equal one process over the same pairs."""
 
+import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -134,3 +136,8 @@ def test_figure_runs_shards_merges_and_publishes(tmp_path, monkeypatch):
     results = pd.read_csv(out / "results.csv")
     assert sorted(results["pair"].unique()) == ["pair00", "pair01"] and not (out / "failures.csv").exists()
     assert "Command: `elastic-bench-figure fig2_creases --quick --shards 2`" in (out / "README.md").read_text()
+    record = json.loads((out / "provenance.json").read_text())
+    assert record["command"] == "elastic-bench-figure fig2_creases --quick --shards 2 dataset.n_pairs=2"
+    assert record["pairs"] == ["pair00", "pair01"] and record["wall_seconds"] > 0 and record["cpu_seconds"] > 0
+    assert record["packages"]["numpy"] and record["cpu_count"] >= 1 and record["compute_seconds"] > 0
+    assert str(Path("outputs") / "figures" / "fig2_creases_quick") in record["runs"]

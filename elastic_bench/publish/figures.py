@@ -27,6 +27,8 @@ from omegaconf import DictConfig
 
 from elastic_bench.publish.ablations import run_error_vs_k
 from elastic_bench.core.io import write_atomically
+from elastic_bench.app.provenance import cpu_seconds, provenance, read_provenance, write_provenance
+from elastic_bench.core.sparse_factor import default_backend
 from elastic_bench.app.config import build, experiment_config, quick_overrides
 from elastic_bench.publish.html.build import write_html_report
 from elastic_bench.core.paths import experiments_dir, project_root
@@ -212,6 +214,20 @@ def publish(cfg: DictConfig, run_dir: Path, out_dir: Path, wall_seconds: float, 
     return out_dir
 
 
+def write_publication_provenance(out_dir: Path, started: float, cpu_started: float, command: str,
+                                  runs: list[Path]) -> dict:
+    """``provenance.json`` of a publication: this invocation's record (its pairs: those of ``results.csv``),
+    the stored compute seconds of its pairs, and each run folder's own record."""
+    results = out_dir / "results.csv"
+    pairs = pd.read_csv(results)["pair"].unique().tolist() if results.is_file() else None
+    record = provenance(started, cpu_started, command, pairs, default_backend())
+    spent = [compute_seconds(run) for run in runs]
+    record["compute_seconds"] = round(sum(s[0] for s in spent if s), 1) if any(spent) else None
+    record["runs"] = {str(run.relative_to(project_root()) if run.is_relative_to(project_root()) else run):
+                      read_provenance(run) for run in runs}
+    return write_provenance(out_dir, record)
+
+
 def run_datasets(name: str, overrides: list[str], entries: dict, run_dir: Path) -> float:
     """``figure.datasets``: run each entry (its overrides after the command's) into ``run_dir/<entry>``."""
     return sum(run_experiment(name, [*overrides, *map(str, entry_overrides)], run_dir / entry)
@@ -290,9 +306,14 @@ def _main(argv) -> int:
         parser.error(f"--shards: {args.name} is an error-vs-k sweep, which runs in one process")
     if args.shards and cfg.figure and cfg.figure.get("datasets"):
         parser.error(f"--shards: {args.name} runs one job per dataset; shard a dataset's run with elastic-bench")
+    started, cpu_started = time.time(), cpu_seconds()
+    command = " ".join(["elastic-bench-figure", *(argv if argv is not None else sys.argv[1:])])
     if cfg.figure and cfg.figure.get("datasets") and not args.quick:  # one run per dataset, one table
         wall = run_datasets(args.name, overrides, dict(cfg.figure.datasets), run_dir)
-        print(f"published to {publish_datasets(cfg, run_dir, out_dir, wall, overrides)}")
+        published = publish_datasets(cfg, run_dir, out_dir, wall, overrides)
+        runs = [run_dir / entry for entry in cfg.figure.datasets]
+        write_publication_provenance(published, started, cpu_started, command, runs)
+        print(f"published to {published}")
         return 0
     if cfg.figure and cfg.figure.get("kind") == "error_vs_k":
         start = time.perf_counter()
@@ -303,7 +324,9 @@ def _main(argv) -> int:
         wall = run_sharded_experiment(args.name, overrides, run_dir, args.shards)
     else:
         wall = run_experiment(args.name, overrides, run_dir)
-    print(f"published to {publish(cfg, run_dir, out_dir, wall, overrides, args.quick, args.shards)}")
+    published = publish(cfg, run_dir, out_dir, wall, overrides, args.quick, args.shards)
+    write_publication_provenance(published, started, cpu_started, command, [run_dir])
+    print(f"published to {published}")
     return 0
 
 
