@@ -1,17 +1,31 @@
-"""What each configurable piece must provide, as ``typing.Protocol`` s (runtime-checkable).
+"""The plugin contract: what each configurable piece must provide, as ``typing.Protocol`` s.
 
-A component satisfies its contract when it has the Protocol's members, and its methods take the
-Protocol's parameters by the same names in the same order (:func:`conforms`; a bare ``isinstance``
-only checks that the members exist). ``tests/test_contracts.py`` checks every component that a config
-in ``conf/`` builds. This module imports nothing of ours at run time (the types are for readers and
-type checkers), so any module may use it without adding to the import graph.
+A component satisfies its contract when it has the Protocol's members and its methods take the
+Protocol's parameters by the same names in the same order (:func:`conforms`; a bare ``isinstance`` only
+checks that the members exist). The runner refuses a method stage that does not conform before any work;
+``tests/test_contracts.py`` checks every component a config builds, and ``tests/test_conformance.py`` runs
+every option of every config group end to end on a tiny pair. This module imports nothing of ours at run
+time, so any module may use it.
 
-- :class:`BasisBuilder`: ``compute(mesh) -> Basis`` (``elastic_bench/bases``); ``params()`` keys the
-  basis cache, ``k`` is the number of functions.
-- :class:`Initializer`: the first stage of a method, ``(pair, basis1, basis2) -> Correspondence``.
-- :class:`Refiner`: a later stage, ``(start, basis1, basis2) -> Correspondence``.
-- :class:`Converter`: vertex map <-> functional map in one pair of bases (``convert.make_converter``).
-- :class:`GeodesicBackend`: the judge, ``distances(mesh, sources)`` -> (len(sources), n_vertices).
+| piece | Protocol | YAML (``_target_``) | example |
+|---|---|---|---|
+| basis builder | :class:`BasisBuilder`: ``k``, ``params()``, ``compute(mesh) -> Basis`` | ``conf/basis/`` | ``bases/elastic.py`` |
+| initializer | :class:`Initializer`: ``(pair, basis1, basis2) -> Correspondence`` | ``conf/init/`` | ``methods/init/landmarks.py`` |
+| refiner | :class:`Refiner`: ``(start, basis1, basis2) -> Correspondence`` | ``conf/refiner/`` | ``methods/refine/zoomout.py`` |
+| whole method (a baseline) | an :class:`Initializer` that needs no start, in a one-stage method | ``conf/method/`` | ``methods/smooth_shells/`` |
+| geodesic backend (the judge) | :class:`GeodesicBackend`: ``name``, ``distances(mesh, sources)`` | ``conf/geodesics/`` | ``evaluation/geodesics.py`` |
+| dataset | :class:`Dataset`: ``pair_names()``, ``validate(names)``, ``load_pair(name)``, ``input_files(name)`` | ``conf/dataset/`` | ``datasets/folder.py`` |
+
+**Adding one** is one module (or package) and one YAML whose ``_target_`` names it; nothing is registered
+elsewhere. A config folder of your own works too: ``hydra.searchpath=[file:///path/to/conf]``.
+
+**Errors.** Bad input (sizes that do not match, indices out of range, a k the mesh cannot hold, missing
+pair annotations) raises a ``ValueError`` subclass whose message is one line naming what is wrong; the
+runner reports it for that pair (or before any work, for what the config alone decides).
+
+A refiner with ``reads_pair = True`` is also given the pair's inputs (``pair=``); a component with a
+``needs`` tuple (``"landmarks"``, ``"initial_map"``, ``"ground_truth"``) has it checked on every selected
+pair before work; a dataclass field named ``cache`` receives the run's basis cache.
 """
 
 from __future__ import annotations
@@ -25,6 +39,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from elastic_bench.core.basis import Basis
     from elastic_bench.core.correspondence import Correspondence, PairInputs
     from elastic_bench.core.mesh import Mesh
+    from elastic_bench.datasets.base import LoadedPair
 
 
 @runtime_checkable
@@ -64,6 +79,17 @@ class GeodesicBackend(Protocol):
     name: str
 
     def distances(self, mesh: Mesh, sources) -> np.ndarray: ...
+
+
+@runtime_checkable
+class Dataset(Protocol):
+    def pair_names(self) -> list[str]: ...
+
+    def validate(self, names) -> None: ...
+
+    def load_pair(self, name: str) -> LoadedPair: ...
+
+    def input_files(self, name: str) -> list: ...
 
 
 def _parameters(function) -> list[str]:

@@ -215,3 +215,24 @@ def test_a_broken_plugin_is_refused_before_work_with_a_clear_message(toy_plugins
                                           r"\('start', 'basis1', 'basis2'\)"):
         run_overrides(overrides, tmp_path / "run")
     assert not (tmp_path / "run" / "results.csv").exists()
+
+
+DATASETS = options("dataset")
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("option", DATASETS)
+def test_every_dataset_conforms_and_loads_its_first_pair(option, tiny_root):
+    """Every dataset YAML builds a :class:`elastic_bench.contracts.Dataset` whose first pair loads with its
+    input files present (real data from ELASTIC_BENCH_DATA; ``bcicp`` pointed at the non-isometric TOSCA set)."""
+    from elastic_bench.core.paths import data_root
+
+    extra = {"folder": [f"dataset.root={tiny_root}"], "bcicp": [f"dataset.root={data_root() / 'tosca_noniso_dev'}"]}
+    cfg = compose_run([f"dataset={option}", *extra.get(option, [])])
+    dataset = build(cfg, "dataset")
+    assert c.conforms(dataset, c.Dataset), c.violations(dataset, c.Dataset)
+    first = dataset.pair_names()[0]
+    dataset.validate([first])
+    pair = dataset.load_pair(first)
+    assert pair.source.n_vertices > 0 and pair.ground_truth is not None
+    assert all(path.is_file() for path in dataset.input_files(first))
