@@ -3,6 +3,7 @@
 by ``_target_``; the names below are re-exported for imports only."""
 
 from elastic_bench.methods.refine.auto import AutoHybrid
+from elastic_bench.methods.refine.bijective import BijectiveZoomOut
 from elastic_bench.methods.refine.common import START_K, start_k
 from elastic_bench.methods.refine.direct import DirectConversion
 from elastic_bench.methods.refine.hybrid import HybridZoomOut
@@ -10,5 +11,5 @@ from elastic_bench.methods.refine.pyfm import PyFMZoomOut
 from elastic_bench.methods.refine.sampled import SampledZoomOut
 from elastic_bench.methods.refine.zoomout import ZoomOut
 
-__all__ = ["START_K", "AutoHybrid", "DirectConversion", "HybridZoomOut", "PyFMZoomOut", "SampledZoomOut", "ZoomOut",
+__all__ = ["START_K", "AutoHybrid", "BijectiveZoomOut", "DirectConversion", "HybridZoomOut", "PyFMZoomOut", "SampledZoomOut", "ZoomOut",
            "start_k"]

@@ -13,7 +13,6 @@ concatenates the stages'. The contracts of refiners and converters are the Proto
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from elastic_bench.core.basis import Basis
@@ -41,3 +40,21 @@ def usable_start_fmap(start: Correspondence, basis1: Basis, k: int) -> bool:
     return start.fmap is not None and start.fmap_basis == basis1.tag and start.fmap.shape == (k, k)
 
 
+
+
+def size_schedule(k_min: int, k_max: int, step: int) -> list[int]:
+    """ZoomOut's sizes after k_min: k_min + step, k_min + 2 step, ..., the last step shortened to end at k_max."""
+    ks = list(range(k_min + step, k_max + 1, step))
+    if k_max > k_min and (not ks or ks[-1] != k_max):
+        ks.append(k_max)
+    return ks
+
+
+def check_sizes(who: str, k_min: int | None, k_max: int, step: int) -> None:
+    """1 <= k_min <= k_max (k_min None: the start's size, checked when it is known) and a positive step."""
+    if k_max < 1:
+        raise ValueError(f"{who} needs k_max >= 1, got {k_max}")
+    if k_min is not None and not 1 <= k_min <= k_max:
+        raise ValueError(f"{who} needs 1 <= k_min <= k_max, got k_min={k_min}, k_max={k_max}")
+    if step < 1:
+        raise ValueError(f"{who} step must be a positive integer, got {step}")

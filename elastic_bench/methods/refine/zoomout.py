@@ -13,7 +13,7 @@ from elastic_bench.core.basis import Basis
 from elastic_bench.core.correspondence import Correspondence
 from elastic_bench.core.convert import make_converter
 from elastic_bench.core.knn import single_threaded_blas
-from elastic_bench.methods.refine.common import start_vertex_map, usable_start_fmap, start_k
+from elastic_bench.methods.refine.common import check_sizes, size_schedule, start_k, start_vertex_map, usable_start_fmap
 
 
 @dataclass(frozen=True)
@@ -41,13 +41,10 @@ class ZoomOut:
     max_condition: float = fm.MAX_CONDITION
 
     def __post_init__(self):
-        self._check_k_min(self.k_min)
-        if self.step < 1:
-            raise ValueError(f"ZoomOut step must be a positive integer, got {self.step}")
+        check_sizes("ZoomOut", self.k_min, self.k_max, self.step)
 
     def _check_k_min(self, k_min: int | None) -> None:
-        if k_min is not None and not 1 <= k_min <= self.k_max:
-            raise ValueError(f"ZoomOut needs 1 <= k_min <= k_max, got k_min={k_min}, k_max={self.k_max}")
+        check_sizes("ZoomOut", k_min, self.k_max, self.step)
 
     @property
     def basis_k(self) -> int:
@@ -56,11 +53,7 @@ class ZoomOut:
 
     def schedule(self, k_min: int | None = None) -> list[int]:
         """The sizes k of the successive functional maps after C_kmin (``k_min`` defaults to the stage's)."""
-        k_min = self.k_min if k_min is None else k_min
-        ks = list(range(k_min + self.step, self.k_max + 1, self.step))
-        if self.k_max > k_min and (not ks or ks[-1] != self.k_max):
-            ks.append(self.k_max)
-        return ks
+        return size_schedule(self.k_min if k_min is None else k_min, self.k_max, self.step)
 
     def __call__(self, start: Correspondence, basis1: Basis, basis2: Basis) -> Correspondence:
         with single_threaded_blas():

@@ -1,0 +1,12 @@
+# @package methods
+# Adjoint bijective ZoomOut (elastic_bench/methods/refine/bijective.py) in the LB and the elastic basis,
+# from the run's initializer and to the refiner's sizes, beside whatever other methods the run has:
+# e.g. method=[elastic_vs_lb,bijective]. refiner=bijective_zoomout swaps it into any other method instead.
+lb_bijective:
+  - {basis: lb, init: "${init}"}
+  - basis: lb
+    refine: {_target_: elastic_bench.methods.refine.bijective.BijectiveZoomOut, k_min: "${oc.select:refiner.k_min,null}", k_max: "${oc.select:refiner.k_max,100}", step: "${oc.select:refiner.step,1}"}
+elastic_bijective:
+  - {basis: elastic, init: "${init}"}
+  - basis: elastic
+    refine: {_target_: elastic_bench.methods.refine.bijective.BijectiveZoomOut, k_min: "${oc.select:refiner.k_min,null}", k_max: "${oc.select:refiner.k_max,100}", step: "${oc.select:refiner.step,1}"}
