@@ -14,7 +14,7 @@ defaults:
   - dataset: synthetic   # after init: a dataset config may choose the initializer that suits it
   - experiments: null    # last: an experiment file overrides everything above
 
-name: default            # names the output folder: outputs/<name>/<overrides>
+name: default            # names the output folder: outputs/<name>/<overrides> (no overrides: outputs/<name>/defaults)
 data_root: ${eb.data_root:}   # $ELASTIC_BENCH_DATA, else ../shared/data beside the checkout
 pairs: null              # null: all pairs; an int N: the first N; a list of pair names
 shard: null              # pair shard I of shard_count N (0-based): every N-th selected pair from I; see README Sweeps
@@ -37,8 +37,8 @@ hydra:
   run:   # the overrides, bounded: paths reduced to their last component + hash, long names cut + hash
     dir: outputs/${name}/${eb.run_dirname:${hydra.overrides.task},${hydra.job.config.override_dirname.exclude_keys}}
   output_subdir: ${eb.hydra_subdir:${shard},${shard_count}}   # shards of one run: shards/I-of-N/.hydra
-  sweep:
-    dir: multirun/${name}
+  sweep:   # one folder per sweep, named by its own overrides (the same sweep again resumes there): multirun/<name>/<sweep overrides>/<job overrides>
+    dir: multirun/${name}/${eb.sweep_dirname:${hydra.overrides.task},${hydra.job.config.override_dirname.exclude_keys}}
     subdir: ${eb.run_dirname:${hydra.overrides.task},${hydra.job.config.override_dirname.exclude_keys}}
   job:
     chdir: false

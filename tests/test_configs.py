@@ -203,7 +203,7 @@ def _run_dir(overrides):
 def test_short_run_folder_names_are_the_overrides_as_before():
     run_dir, hydra_name = _run_dir(["dataset.n_pairs=3", "pairs=[pair00,pair01]", "threads=1"])
     assert run_dir == f"outputs/default/{hydra_name}" == "outputs/default/dataset.n_pairs=3,pairs=[pair00,pair01]"
-    assert _run_dir([])[0] == "outputs/default/"
+    assert _run_dir([])[0] == "outputs/default/defaults"  # beside the runs with overrides, not their parent
 
 
 def test_a_long_pair_list_gets_a_bounded_folder_name_with_a_hash(tmp_path):

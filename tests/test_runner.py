@@ -132,7 +132,7 @@ def test_unknown_constructor_argument_in_a_config_file_names_the_key(tmp_path):
     proc = run_app(f"hydra.searchpath=[file://{tmp_path}]", "experiments=typo", *SMALL[:3],
                    f"hydra.run.dir={tmp_path / 'o'}", cwd=tmp_path, check=False)
     assert proc.returncode != 0
-    assert "methods.lb" in proc.stderr and "k_maxx" in proc.stderr
+    assert "unknown key 'k_maxx' for ZoomOut (at refiner); did you mean 'k_max'?" in proc.stderr
     assert not (tmp_path / "o" / "pairs").exists()
 
 
@@ -370,9 +370,13 @@ def test_long_pair_lists_and_path_overrides_get_bounded_run_folders(tmp_path):
     root = tmp_path / "nowhere" / "meshes"
     proc = run_app("dataset=folder", f"dataset.root={root}", cwd=tmp_path, check=False)
     assert "ConfigError" in proc.stderr or "Error" in proc.stderr
-    folders = sorted(p.name for p in (tmp_path / "outputs" / "default").iterdir())
-    assert len(folders) == 2 and all(len(name.encode()) <= 200 for name in folders), folders
-    assert any(name.startswith("dataset.root=meshes-") for name in folders), folders
+    # Both failed before work: their folders (Hydra's files only) are gone (issue 30); the names they had:
+    assert not (tmp_path / "outputs").exists()
+    from elastic_bench.app.config import run_dirname
+
+    folders = [run_dirname([pairs, "dataset.n_pairs=1"]), run_dirname(["dataset=folder", f"dataset.root={root}"])]
+    assert all(len(name.encode()) <= 200 for name in folders), folders
+    assert folders[1].startswith("dataset.root=meshes-"), folders
 
 
 def test_precise_option_reports_both_maps_and_the_pictures_use_it(tmp_path):

@@ -27,6 +27,7 @@ from elastic_bench.methods.pipeline import Method, MethodError, Stage
 OmegaConf.register_new_resolver("eb.data_root", lambda: str(data_root()), replace=True)
 
 DIRNAME_LIMIT = 200  # bytes of a run folder's name (file systems allow 255)
+NO_OVERRIDES = "defaults"  # the folder of a run without overrides, beside the runs with some (never their parent)
 
 
 def _short_hash(text: str) -> str:
@@ -39,7 +40,8 @@ def run_dirname(task: typing.Sequence[str], exclude_keys: typing.Sequence[str] =
     and free of paths, as before. A value holding a path (``dataset.root=/a/b``) becomes its last
     component and a hash of the whole value (``dataset.root=b-1a2b3c4d``), and a name longer than
     ``limit`` bytes is cut and ends in ``~`` and a hash of the full name, so long pair lists stay within the
-    file system's limit and distinct overrides keep distinct folders."""
+    file system's limit and distinct overrides keep distinct folders. No overrides: :data:`NO_OVERRIDES`, so that
+    a run with overrides never lands inside the folder of the run without."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     overrides = OverridesParser.create().parse_overrides([str(t) for t in task])
@@ -56,10 +58,14 @@ def run_dirname(task: typing.Sequence[str], exclude_keys: typing.Sequence[str] =
     name = ",".join(items)
     if len(name.encode()) > limit:
         name = name.encode()[: limit - 9].decode(errors="ignore") + "~" + _short_hash(full)
-    return name
+    return name or NO_OVERRIDES
 
 
 OmegaConf.register_new_resolver("eb.run_dirname", run_dirname, replace=True)
+# The sweep's folder: named like a run folder, from the sweep's own overrides (``refiner.k_max=10,20``). Cached:
+# a job's configuration resolves ``hydra.sweep.dir`` from the sweep's cache (Hydra copies it), not from the job's
+# own overrides, so every job of a sweep names the same folder.
+OmegaConf.register_new_resolver("eb.sweep_dirname", run_dirname, replace=True, use_cache=True)
 
 
 class ConfigError(ValueError):
@@ -173,6 +179,7 @@ def check_types(cfg: DictConfig, key: str) -> None:
         hints = typing.get_type_hints(target.__init__ if isinstance(target, type) else target)
     except Exception:  # an unknown target or unresolvable hints: instantiate reports it
         return
+    check_keys(node, key, target)
     for name, hint in hints.items():
         if name == "return" or name not in node:
             continue
@@ -182,6 +189,28 @@ def check_types(cfg: DictConfig, key: str) -> None:
             continue
         if not _fits(value, hint):
             raise ConfigError(f"config key '{key}.{name}' must be {_describe(hint)}, got {value!r}")
+
+
+def check_keys(node: DictConfig, key: str, target) -> None:
+    """Raise :class:`ConfigError` for a key under ``key`` that ``target`` takes no parameter of (a misspelling
+    added with ``+``, e.g. ``+refiner.kmax=50``), with the closest parameter it has."""
+    import difflib
+    import inspect
+
+    try:
+        parameters = inspect.signature(target).parameters
+    except (TypeError, ValueError):
+        return
+    if any(p.kind == inspect.Parameter.VAR_KEYWORD for p in parameters.values()):
+        return
+    known = [n for n, p in parameters.items() if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    for name in node:
+        name = str(name)
+        if name.startswith("_") or name in known:
+            continue
+        close = difflib.get_close_matches(name, known, n=1, cutoff=0.5)
+        hint = f"did you mean {close[0]!r}?" if close else f"it takes {', '.join(known) or 'no parameters'}"
+        raise ConfigError(f"unknown key {name!r} for {getattr(target, '__name__', target)} (at {key}); {hint}")
 
 
 _SIMPLE = {bool: "a boolean (true/false)", int: "an integer", float: "a number", str: "a string", type(None): "null"}

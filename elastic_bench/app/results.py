@@ -27,14 +27,37 @@ def method_curves(results: pd.DataFrame, store: RunStore, thresholds: np.ndarray
     frames = []
     for method, group in results.groupby("method", sort=False):
         errors = {pair: store.load(method, pair)["errors"] for pair in group["pair"]}
-        frames.append(curves_frame(errors, thresholds, group["geodesics"].iloc[0]).assign(method=method))
+        judges = ", ".join(dict.fromkeys(map(str, group["geodesics"])))  # several where the judge fell back to exact
+        frames.append(curves_frame(errors, thresholds, judges).assign(method=method))
     return pd.concat(frames, ignore_index=True)[["method", "curve", "threshold", "fraction", "geodesics"]]
 
 
+def plural(count: int, word: str) -> str:
+    return f"{count} {word}{'' if count == 1 else 's'}"
+
+
+def common_pairs(results: pd.DataFrame, methods=None) -> tuple[pd.DataFrame, list[str]]:
+    """The rows of the pairs that every method finished (per dataset), and the other pairs, by name (a
+    partial run: interrupted, or with failed pair/method runs). ``methods``: the methods that count (a run's
+    methods; default: those with a row). A method with no row at all is left out of the comparison (it has
+    no pair to compare on), else no pair would be common."""
+    if results.empty:
+        return results, []
+    present = list(dict.fromkeys(results["method"]))
+    wanted = [m for m in (methods if methods is not None else present) if m in set(present)]
+    per_pair = results[results["method"].isin(wanted)].groupby(["dataset", "pair"], sort=False)["method"].nunique()
+    complete = per_pair[per_pair == len(wanted)].index
+    keep = pd.MultiIndex.from_frame(results[["dataset", "pair"]]).isin(complete) & results["method"].isin(wanted)
+    incomplete = list(dict.fromkeys(results.loc[~keep, "pair"].astype(str)))
+    return results[keep], incomplete
+
+
 def summary_table(results: pd.DataFrame) -> pd.DataFrame:
-    """Per method: pairs; the means over pairs of the per-pair mean and median error, AUC and secondary
-    scores present; with several methods, the share of pairs on which the method has the lowest mean
-    error (ties count for each); mean seconds of the method."""
+    """Per method, on the pairs that every method finished (:func:`common_pairs`: methods are compared on
+    the same pairs only): pairs; the means over pairs of the per-pair mean and median error, AUC and
+    secondary scores present; with several methods, the share of pairs on which the method has the lowest
+    mean error (ties count for each); mean seconds of the method."""
+    results, _ = common_pairs(results)
     secondary = [c for c in results.columns if c.startswith(SECONDARY_PREFIXES)]
     by_method = results.groupby("method", sort=False)
     table = by_method[[*SUMMARY_COLUMNS, *secondary]].mean()
@@ -46,13 +69,41 @@ def summary_table(results: pd.DataFrame) -> pd.DataFrame:
     return table.reset_index()
 
 
-def summary_markdown(results: pd.DataFrame, n_failures: int) -> str:
-    """``summary.md``: dataset, pairs, failures, the error definition and :func:`summary_table`."""
+def failure_counts(failures) -> str:
+    """``0 failures``, or ``3 failed pair/method runs on 1 pair``: the two counts kept apart."""
+    failures = list(failures) if not isinstance(failures, int) else failures
+    if isinstance(failures, int) or not failures:
+        return f"{failures if isinstance(failures, int) else 0} failures"
+    pairs = len({f["pair"] for f in failures})
+    return f"{plural(len(failures), 'failed pair/method run')} on {plural(pairs, 'pair')}"
+
+
+def completeness_note(results: pd.DataFrame, methods=None) -> str:
+    """For a partial run: how many pairs the summary compares the methods on, and the incomplete pairs."""
+    common, incomplete = common_pairs(results, methods)
+    if not incomplete and (methods is None or set(methods) <= set(results["method"])):
+        return ""
+    total = results["pair"].nunique()
+    listed = ", ".join(incomplete[:20]) + (f" and {len(incomplete) - 20} more" if len(incomplete) > 20 else "")
+    missing = [m for m in (methods or []) if m not in set(results["method"])]
+    return (f"Partial run: the methods are compared on the {common['pair'].nunique()} of {total} finished pairs that "
+            f"every method finished; incomplete pairs (not in the summary or curves, their finished rows are in "
+            f"results.csv): {listed or 'none'}."
+            + (f" Methods without any finished pair: {', '.join(missing)}." if missing else "") + "\n\n")
+
+
+def summary_markdown(results: pd.DataFrame, failures, methods=None) -> str:
+    """``summary.md``: dataset, pairs, failures (``failures``: the failure records, or their count), the error
+    definition, for a partial run which pairs are compared (:func:`completeness_note`), and
+    :func:`summary_table`."""
+    geodesics = ", ".join(dict.fromkeys(map(str, results["geodesics"])))
     return (
-        f"# {results['dataset'].iloc[0]}: {results['pair'].nunique()} pairs, {n_failures} failures\n\n"
-        f"Errors: geodesic distance on the target / sqrt(area), {results['geodesics'].iloc[0]} geodesics"
+        f"# {results['dataset'].iloc[0]}: {plural(results['pair'].nunique(), 'pair')}, {failure_counts(failures)}\n\n"
+        f"Errors: geodesic distance on the target / sqrt(area), {geodesics} geodesics"
         f"{judge_deviation_note(results)}.\n\n"
-        + summary_table(results).to_markdown(index=False, floatfmt=".4f")
+        + completeness_note(results, methods)
+        + summary_table(results[results["method"].isin(methods)] if methods is not None else results)
+        .to_markdown(index=False, floatfmt=".4f")
         + "\n"
     )
 
@@ -73,22 +124,32 @@ def write_figures(curves: pd.DataFrame, out_dir: Path, title: str) -> None:
     plot_pair_medians(curves[curves.curve == "pair_median"], out_dir / "median.png", title=title)
 
 
+RUN_OUTPUTS = ("results.csv", "summary.md", "curves.csv", "cumulative.png", "median.png")
+
+
 def write_run_outputs(out_dir: Path, rows: list[dict], thresholds: np.ndarray, store: RunStore, failures: list[dict],
-                      job: str | None = None) -> str:
-    """Write results.csv, curves.csv, the figures, summary.md (and failures.csv); return the summary text.
-    ``job`` (a sweep job's number and overrides) heads the summary, so parallel jobs' summaries are told apart."""
+                      job: str | None = None, methods=None) -> str:
+    """Write results.csv (every finished row), curves.csv, the figures and summary.md (on the pairs that every
+    method of ``methods`` finished: :func:`common_pairs`), and failures.csv; return the summary text. With no
+    row at all, the tables and figures of an earlier run in ``out_dir`` are removed (they would describe
+    another run). ``job`` (a sweep job's number and overrides) heads the summary, so parallel jobs' summaries
+    are told apart."""
     if failures:
         write_csv(pd.DataFrame(failures), out_dir / "failures.csv")
     else:
         (out_dir / "failures.csv").unlink(missing_ok=True)
     if not rows:
-        return f"no results in {out_dir} ({len(failures)} failures)"
+        for name in RUN_OUTPUTS:
+            (out_dir / name).unlink(missing_ok=True)
+        return f"no results in {out_dir}: no pair finished ({failure_counts(failures)})"
     results = pd.DataFrame(rows).drop(columns=["digest", "input_digest"], errors="ignore")
     write_csv(results, out_dir / "results.csv")
-    curves = method_curves(results, store, thresholds)
+    compared, _ = common_pairs(results, methods)
+    curves = method_curves(compared, store, thresholds)
     write_csv(curves, out_dir / "curves.csv")
     dataset = results["dataset"].iloc[0]
-    write_figures(curves, out_dir, title=f"{dataset} ({results['geodesics'].iloc[0]} geodesics)")
-    text = (f"Sweep job {job}\n\n" if job else "") + summary_markdown(results, len(failures))
+    geodesics = ", ".join(dict.fromkeys(map(str, compared["geodesics"])))
+    write_figures(curves, out_dir, title=f"{dataset} ({geodesics} geodesics)")
+    text = (f"Sweep job {job}\n\n" if job else "") + summary_markdown(results, failures, methods)
     write_atomically(out_dir / "summary.md", lambda fh: fh.write(text.encode()))
     return text

@@ -295,6 +295,12 @@ def off_vertex_count(path: Path) -> int | None:
     return None
 
 
+def is_empty_file(path: Path) -> bool:
+    """Whether a file holds nothing but white space (read up to 4 kB)."""
+    with open(path, "rb") as fh:
+        return not fh.read(4096).strip()
+
+
 def load_mesh(path, normalize: bool = True, validate: bool = True) -> Mesh:
     """Load an OFF/OBJ/PLY/STL triangle mesh keeping the file's vertex order.
 
@@ -308,6 +314,8 @@ def load_mesh(path, normalize: bool = True, validate: bool = True) -> Mesh:
         raise FileNotFoundError(f"mesh file not found: {path}")
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise MeshError(f"{path}: unsupported mesh format {path.suffix!r}; use one of {', '.join(MESH_SUFFIXES)}")
+    if is_empty_file(path):
+        raise MeshError(f"{path}: the file is empty (no header, no vertices, no faces)")
     try:
         loaded = trimesh.load(path, process=False, maintain_order=True, force="mesh")
     except Exception as exc:  # trimesh raises many types for malformed files

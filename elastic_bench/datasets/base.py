@@ -388,13 +388,17 @@ def read_pair_list(path: Path) -> list[PairSpec]:
     return pairs
 
 
+FEATURE_NAME_LINE = re.compile(r"^\s*\d+\s*:")  # ``0: one end``: a feature's name, not a group
+
+
 def read_groups(path: Path) -> list[list[int]]:
-    """Groups of feature numbers, one group per line (blank lines skipped)."""
+    """Groups of feature numbers, one group per line (blank lines skipped). Lines that name a feature
+    (``k: name``, as some classes of the Kim et al. benchmark list after their groups) are skipped too."""
     require_file(path, "symmetry groups")
     groups = []
     for number, line in enumerate(path.read_text().splitlines(), 1):
         parts = line.split()
-        if parts:
+        if parts and not FEATURE_NAME_LINE.match(line):
             try:
                 groups.append([int(p) for p in parts])
             except ValueError as exc:

@@ -5,7 +5,9 @@ sources: the relative L1 deviation ``sum |d - d_exact| / sum d_exact`` over the 
 and the smallest distance returned (a negative one is a fault on its own). :class:`SelfCheck` runs it
 on every target mesh of a run at fixed sources, caches the result with the mesh (content digest plus
 backend name), and warns, or raises under ``strict``, above ``bound``. Runs report the figure in the
-``geodesic_deviation`` column of ``results.csv``.
+``geodesic_deviation`` column of ``results.csv``. :meth:`SelfCheck.judge` is what a run scores with: the
+configured backend where it passes, exact geodesics where it is measured above the bound (never a backend
+known to be off), and under ``strict`` an error instead.
 """
 
 from __future__ import annotations
@@ -84,20 +86,47 @@ class SelfCheck:
 
     def __call__(self, backend, mesh: Mesh, root: Path | None = None) -> float:
         """The deviation of ``backend`` on ``mesh`` (0 for the exact backend itself); warns or raises above the bound."""
-        if self.sources == 0:
-            return float("nan")
-        if isinstance(backend, ExactGeodesics):
-            return 0.0
-        found = self._measure(backend, mesh, root)
-        if found.relative_l1 > self.bound or not found.ok_sign:
-            message = (
-                f"{mesh.name}: geodesics {backend.name} deviate from exact by {found.relative_l1:.1%} "
-                f"(bound {self.bound * 100:g}%; smallest distance {found.min_distance:.3g}) at sources {list(found.sources)}"
-            )
+        found = self.measure(backend, mesh, root)
+        if found is None:
+            return float("nan") if self.sources == 0 else 0.0
+        if self.fails(found):
+            message = self.message(backend, mesh, found)
             if self.strict:
                 raise GeodesicCheckError(message)
             warnings.warn(message, GeodesicCheckWarning, stacklevel=2)
         return found.relative_l1
+
+    def measure(self, backend, mesh: Mesh, root: Path | None = None) -> Deviation | None:
+        """The backend against exact geodesics on ``mesh`` (cached under ``root``); None when not measured
+        (``sources=0``, or the backend is the exact one)."""
+        if self.sources == 0 or isinstance(backend, ExactGeodesics):
+            return None
+        return self._measure(backend, mesh, root)
+
+    def fails(self, found: Deviation) -> bool:
+        return found.relative_l1 > self.bound or not found.ok_sign
+
+    def message(self, backend, mesh: Mesh, found: Deviation) -> str:
+        return (f"{mesh.name}: geodesics {backend.name} deviate from exact by {found.relative_l1:.1%} "
+                f"(bound {self.bound * 100:g}%; smallest distance {found.min_distance:.3g}) at sources {list(found.sources)}")
+
+    def judge(self, backend, mesh: Mesh, root: Path | None = None):
+        """``(judge, deviation, note)`` for scoring maps onto ``mesh``: ``backend`` where it passes (or is not
+        checked); where it is measured above the bound, exact geodesics (:class:`ExactGeodesics`) with a note
+        saying why (a warning too), or :class:`GeodesicCheckError` under ``strict``. ``deviation`` is the
+        configured backend's (NaN when not measured, 0 for the exact backend)."""
+        found = self.measure(backend, mesh, root)
+        if found is None:
+            return backend, (float("nan") if self.sources == 0 else 0.0), ""
+        if not self.fails(found):
+            return backend, found.relative_l1, ""
+        message = self.message(backend, mesh, found)
+        if self.strict:
+            raise GeodesicCheckError(message)
+        warnings.warn(f"{message}; scoring this target with exact geodesics instead", GeodesicCheckWarning, stacklevel=2)
+        note = (f"exact: {backend.name} was {found.relative_l1:.1%} off exact geodesics on this target "
+                f"(bound {self.bound * 100:g}%)")
+        return ExactGeodesics(), found.relative_l1, note
 
     def _measure(self, backend, mesh: Mesh, root: Path | None) -> Deviation:
         path = None

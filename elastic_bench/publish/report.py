@@ -13,15 +13,17 @@ import argparse
 import sys
 from pathlib import Path
 
-from elastic_bench.publish.html.build import write_html_report
+from elastic_bench.publish.html.build import remove_report_files, write_html_report
 from elastic_bench.core.io import write_atomically
 from elastic_bench.app.results import summary_table, write_csv, write_figures
 from elastic_bench.app.runs import find_runs, load_runs
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def write_report(paths: list[Path], out: Path, html: bool = True) -> str:
     """Aggregate tables and figures in ``out``; with ``html``, also the interactive ``out/index.html``
-    (:mod:`elastic_bench.publish.html`, grouped by dataset)."""
+    (:mod:`elastic_bench.publish.html`, grouped by dataset); without, an earlier report's HTML in ``out`` is
+    removed. Runs inside ``out`` (an earlier report's folder) are never counted."""
     runs = find_runs(paths)
     results, curves = load_runs(runs)
     out.mkdir(parents=True, exist_ok=True)
@@ -35,11 +37,13 @@ def write_report(paths: list[Path], out: Path, html: bool = True) -> str:
     write_atomically(out / "summary.md", lambda fh: fh.write(text.encode()))
     if html:
         write_html_report(runs, out, title=f"elastic-bench report: {len(runs)} runs under {', '.join(map(str, paths))}")
+    else:
+        remove_report_files(out, html=True)
     return text
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="elastic-bench-report", description=__doc__)
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="elastic-bench-report", description=__doc__)
     parser.add_argument("paths", nargs="+", type=Path, help="run or sweep folders")
     parser.add_argument("--out", type=Path, help="output folder (default: <first path>/report)")
     parser.add_argument("--no-html", action="store_true", help="skip the interactive index.html and pair pages")

@@ -149,8 +149,17 @@ def _fraction_figure(curves, x: str, xlabel: str, ylabel: str, title, what: str)
         fig.set_figwidth(fig.get_figwidth() * 1.6)
         ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False, fontsize="x-small")
     if title:
-        ax.set_title(title)
+        ax.set_title(fit_title(title, fig), fontsize="medium")
     return fig
+
+
+def fit_title(title: str, fig: Figure) -> str:
+    """``title`` broken at spaces into lines that fit the figure's width (a long dataset and judge name
+    was clipped at the right edge)."""
+    import textwrap
+
+    width = max(20, int(fig.get_figwidth() * 10))  # characters of the medium font per line
+    return "\n".join(textwrap.wrap(str(title), width, break_long_words=False, break_on_hyphens=False)) or str(title)
 
 
 def cumulative_figure(curves: pd.DataFrame, title: str | None = None) -> Figure:

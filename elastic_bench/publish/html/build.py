@@ -29,6 +29,31 @@ PAIR_SCORES = ("mean_error", "median_error")
 MAX_FACES = 3000  # per viewer mesh: a 300-pair report stays well under 30 MB
 
 
+# What a report folder holds: the tables and figures of elastic-bench-report, the HTML of the interactive report.
+REPORT_TABLES = ("results.csv", "curves.csv", "cumulative.png", "median.png", "summary.md")
+REPORT_HTML_DIRS = ("pairs", "meshes")
+
+
+def report_html_files() -> tuple[str, ...]:
+    return ("index.html", PLOTLY_JS.name, *sorted(a.name for a in ASSETS.iterdir()))
+
+
+def remove_report_files(out: Path, tables: bool = False, html: bool = False) -> None:
+    """Remove the files of a report in ``out`` that the report being written does not rewrite: the tables
+    and figures (``tables``) beside an HTML-only report, or the HTML (``html``) beside a tables-only one, so
+    that nothing of an earlier report stays beside a new one as if it were part of it."""
+    for name in (REPORT_TABLES if tables else ()) + (report_html_files() if html else ()):
+        (out / name).unlink(missing_ok=True)
+    for name in REPORT_HTML_DIRS if html else ():
+        shutil.rmtree(out / name, ignore_errors=True)
+
+
+def copy_file(source: Path, path: Path) -> None:
+    """Copy through a temporary file and a rename: a full disk leaves no partial copy."""
+    with open(source, "rb") as src:
+        write_atomically(path, lambda fh: shutil.copyfileobj(src, fh))
+
+
 def write_text(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     write_atomically(path, lambda fh: fh.write(text.encode()))
@@ -167,10 +192,12 @@ class PairPages:
 
 
 def write_html_report(runs: list[Path], out: Path, max_faces: int = MAX_FACES, datasets: dict | None = None,
-                      title: str | None = None) -> Path:
+                      title: str | None = None, notes: list[str] | None = None) -> Path:
     """Write ``out/index.html`` and the pair pages for ``runs`` (folders with ``results.csv``); return the index.
-    ``datasets`` (name -> built dataset) saves rebuilding a run's dataset from its ``config_resolved.yaml``."""
+    ``datasets`` (name -> built dataset) saves rebuilding a run's dataset from its ``config_resolved.yaml``;
+    ``notes`` (e.g. a sweep's failed jobs) head the page."""
     runs = [Path(r) for r in runs]
+    page_notes = list(notes or [])
     missing = [r for r in runs if not (r / "results.csv").is_file()]
     if not runs or missing:
         raise FileNotFoundError(f"no results in {missing[0] if missing else 'the given folders'} (results.csv missing): "
@@ -178,9 +205,9 @@ def write_html_report(runs: list[Path], out: Path, max_faces: int = MAX_FACES, d
     out.mkdir(parents=True, exist_ok=True)
     for stale in ("pairs", "meshes"):  # of an earlier report here
         shutil.rmtree(out / stale, ignore_errors=True)
-    shutil.copyfile(PLOTLY_JS, out / "plotly.min.js")
+    copy_file(PLOTLY_JS, out / PLOTLY_JS.name)
     for asset in ASSETS.iterdir():
-        shutil.copyfile(asset, out / asset.name)
+        copy_file(asset, out / asset.name)
     sections = []
     for dataset_name, group in dataset_groups(runs).items():
         results, curves = load_runs(group)
@@ -212,6 +239,6 @@ def write_html_report(runs: list[Path], out: Path, max_faces: int = MAX_FACES, d
         })
     index = out / "index.html"
     heading = title or f"elastic-bench report: {len(runs)} run{'s' * (len(runs) > 1)}"
-    write_text(index, pages.index_page(heading, sections))
+    write_text(index, pages.index_page(heading, sections, page_notes))
     return index
 

@@ -45,10 +45,10 @@ def run_block(meta: dict) -> str:
             f"<details><summary>provenance.json</summary><pre>{escape(json.dumps(meta['provenance'], indent=1))}</pre></details></div>")
 
 
-def index_page(title: str, sections: list[dict]) -> str:
-    """``index.html``: per dataset, the curves, summary and per-pair tables (drawn by ``EB.indexPage``) and
-    the runs' metadata."""
-    body = [_head(title, ""), f"<h1>{escape(title)}</h1>"]
+def index_page(title: str, sections: list[dict], notes: list[str] = ()) -> str:
+    """``index.html``: ``notes`` (e.g. a sweep's failed jobs), then per dataset, the curves, summary and per-pair
+    tables (drawn by ``EB.indexPage``) and the runs' metadata."""
+    body = [_head(title, ""), f"<h1>{escape(title)}</h1>"] + [f"<p class=\"note\">{escape(n)}</p>" for n in notes]
     if len(sections) > 1:
         body.append("<p>Datasets: " + ", ".join(f"<a href=\"#ds{i}\">{escape(s['dataset'])}</a>" for i, s in enumerate(sections)) + "</p>")
     for i, section in enumerate(sections):
