@@ -33,6 +33,7 @@ from elastic_bench.bases.shell import shell_hessian
 from elastic_bench.core.mesh import Mesh, load_mesh
 from elastic_bench.core.paths import data_root
 from elastic_bench.core.sparse_factor import ENV_VAR, available_backends
+from elastic_bench.core.io import PlainHelpFormatter
 
 SIZES = {
     "1k": "synthetic capsule (1026 vertices)",
@@ -170,7 +171,7 @@ def _cell(name: str, value, decimals: int) -> str:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench bases", description=__doc__)
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench bases", description=__doc__)
     parser.add_argument("--sizes", nargs="+", choices=list(SIZES), default=["1k", "5k"],
                         help="meshes to run (default 1k 5k; add 15k for the caricature headA, several minutes)")
     parser.add_argument("--k", type=int, default=150, help="number of basis functions (elastic and LB)")

@@ -51,6 +51,7 @@ from elastic_bench.core.ground_truth import GroundTruth
 from elastic_bench.core.io import write_atomically
 from elastic_bench.core.mesh import Mesh, load_mesh
 from elastic_bench.core.paths import cache_root, data_root
+from elastic_bench.core.io import PlainHelpFormatter
 
 STAGES = ("assembly", "elastic", "lb", "zoomout", "zoomout_sampled", "evaluation")
 NEEDS = {"zoomout": "lb", "zoomout_sampled": "lb"}  # a stage that reads another's stored output
@@ -328,7 +329,7 @@ def _print(table: pd.DataFrame, exponents: pd.DataFrame) -> None:
 
 # ------------------------------------------------------------------------------------------ main
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench cost_curve", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench cost_curve", description=__doc__.split("\n\n")[0])
     parser.add_argument("--levels", nargs="+", type=int, default=[0, 1, 2, 3],
                         help="Loop subdivision steps (FAUST 5k: 0 1 2 3 = about 5k 20k 80k 320k vertices)")
     parser.add_argument("--stages", nargs="+", choices=STAGES, default=list(STAGES))

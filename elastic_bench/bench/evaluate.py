@@ -31,6 +31,7 @@ from elastic_bench.evaluation.geodesics import DijkstraGeodesics, ExactGeodesics
 from elastic_bench.core.mesh import load_mesh
 from elastic_bench.core.ground_truth import GroundTruth
 from elastic_bench.core.paths import data_root
+from elastic_bench.core.io import PlainHelpFormatter
 
 BACKENDS = {
     "heat": HeatGeodesics,
@@ -126,7 +127,7 @@ def judge_table(backends: list[str], rows: int) -> None:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench evaluate", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench evaluate", description=__doc__.split("\n\n")[0])
     parser.add_argument("--pair", default="tr_reg_000__tr_reg_001", help="FAUST 5k pair")
     parser.add_argument("--exact-points", type=int, default=300, help="points for the deviation from exact")
     parser.add_argument("--backends", nargs="+", default=["heat", "heat_mesh", "dijkstra", "fast_marching"],

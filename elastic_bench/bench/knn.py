@@ -18,6 +18,7 @@ import time
 import numpy as np
 
 from elastic_bench.core import knn
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -42,7 +43,7 @@ def timed_search(queries, points, threads: int, tile_columns: int, repeat: int =
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench knn", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench knn", description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", nargs="+", type=_size, default=[(5000, 50), (5000, 150), (20000, 50), (80000, 50)],
                         metavar="NxD")
     parser.add_argument("--threads", type=int, default=1, help="worker threads of the search (BLAS stays single-threaded)")

@@ -24,6 +24,7 @@ from elastic_bench.methods.lab.method import LandmarkAdaptedMatching
 from elastic_bench.core.mesh import load_mesh
 from elastic_bench.core.paths import data_root
 from elastic_bench.core.sampling import farthest_points
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def faust_pair(root, pair: str, n_landmarks: int):
@@ -36,7 +37,7 @@ def faust_pair(root, pair: str, n_landmarks: int):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench lab")
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench lab")
     parser.add_argument("--pairs", nargs="+", default=["tr_reg_080:tr_reg_081"], help="SOURCE:TARGET names of faust_5k")
     parser.add_argument("--landmarks", type=int, default=5)
     parser.add_argument("--radius", type=float, default=LandmarkAdaptedBasis.radius)

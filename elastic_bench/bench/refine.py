@@ -37,6 +37,7 @@ from elastic_bench.core.mesh import load_mesh
 from elastic_bench.core.paths import data_root
 from elastic_bench.core.convert import OrthonormalConverter
 from elastic_bench.methods.refine import DirectConversion, HybridZoomOut, PyFMZoomOut, ZoomOut
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def authors_style_zoomout(p2p, basis1, basis2, refiner: ZoomOut) -> np.ndarray:
@@ -101,7 +102,7 @@ def _timed(fn, repeat=1):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench refine", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench refine", description=__doc__.splitlines()[0])
     parser.add_argument("--data", default=None, help="data root (default: $ELASTIC_BENCH_DATA or ../shared/data)")
     parser.add_argument("--source", default="tr_reg_080")
     parser.add_argument("--target", default="tr_reg_081")

@@ -13,6 +13,7 @@ import trimesh
 
 from elastic_bench.core.mesh import Mesh, load_mesh
 from elastic_bench.viz.render import normal_colors, render_mesh
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def _best_time(fn, repeat: int) -> float:
@@ -25,7 +26,7 @@ def _best_time(fn, repeat: int) -> float:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench render", description=__doc__)
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench render", description=__doc__)
     parser.add_argument("--mesh", help="mesh file (default: icosphere with 10242 vertices)")
     parser.add_argument("--up", default="z", help="up axis of the mesh (x, y, z, -x, ...)")
     parser.add_argument("--repeat", type=int, default=3)

@@ -21,6 +21,7 @@ from elastic_bench.app.config import build, experiment_config
 from elastic_bench.publish.html.build import write_html_report
 from elastic_bench.core.paths import REPO_ROOT
 from elastic_bench.app.store import RunStore
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def stand_in_run(figure: str, run: Path):
@@ -43,7 +44,7 @@ def stand_in_run(figure: str, run: Path):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench report", description=__doc__)
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench report", description=__doc__)
     parser.add_argument("--figure", default="fig7_faust")
     parser.add_argument("--out", type=Path, help="run folder to write (default: a temporary one)")
     args = parser.parse_args(argv)

@@ -25,6 +25,7 @@ from elastic_bench.core.mesh import load_mesh
 from elastic_bench.core.paths import data_root
 from elastic_bench.methods.rhm.energy import RHMSettings, Surface, reverse_vertex_map, reversible_harmonic_maps
 from elastic_bench.methods.rhm.embedding import GeodesicEmbedding, biharmonic_extension, classical_mds, smacof
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def timed_embedding(mesh, embed: GeodesicEmbedding):
@@ -40,7 +41,7 @@ def timed_embedding(mesh, embed: GeodesicEmbedding):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench rhm")
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench rhm")
     parser.add_argument("--pairs", nargs="+", default=["tr_reg_080:tr_reg_081"], help="SOURCE:TARGET names of faust_5k")
     parser.add_argument("--projection", nargs="+", default=["precise", "vertex"], choices=["precise", "vertex"])
     parser.add_argument("--iterations-max", type=int, default=200)

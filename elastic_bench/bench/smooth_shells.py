@@ -22,10 +22,11 @@ from elastic_bench.core.correspondence import PairInputs
 from elastic_bench.core.mesh import load_mesh
 from elastic_bench.core.paths import data_root
 from elastic_bench.methods.smooth_shells.method import SmoothShells
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.bench smooth_shells")
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.bench smooth_shells")
     parser.add_argument("--pairs", nargs="+", default=["tr_reg_080:tr_reg_081"], help="SOURCE:TARGET names of faust_5k")
     parser.add_argument("--k-max", type=int, default=500)
     parser.add_argument("--proposals", type=int, default=100)

@@ -24,6 +24,7 @@ from urllib.request import url2pathname
 
 from elastic_bench.datasets.base import DatasetError
 from elastic_bench.core.paths import DATA_ENV, cache_root, data_root
+from elastic_bench.core.io import PlainHelpFormatter
 
 REGISTRY_DIR = Path(__file__).with_name("registry")
 
@@ -222,7 +223,7 @@ def verify(name: str, root, sources: dict[str, PublicDataset] = SOURCES) -> list
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, description=__doc__.split("\n\n")[0])
     parser.add_argument("names", nargs="*", help=f"datasets to fetch; known: {', '.join(SOURCES)}")
     parser.add_argument("--dest", help="folder to download into (default: the user cache)")
     args = parser.parse_args(argv)

@@ -34,6 +34,7 @@ import pandas as pd
 from elastic_bench.viz.plots import plot_cumulative, plot_pair_medians
 from elastic_bench.evaluation.scores import cumulative_curve, default_thresholds
 from elastic_bench.app.store import RunStore
+from elastic_bench.core.io import PlainHelpFormatter
 
 FAILURE = 0.2  # a failed pair: mean error above 0.2 (as in results/fig7_faust_wks)
 VERY_ACCURATE = 0.0125  # a very accurate pair: median error at most 0.0125 (the pair-median plot's first step past 0.01)
@@ -140,7 +141,7 @@ def write(run: Path, figure: Path, out: Path, curve: str = "cumulative", suffix:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.publish.beside", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.publish.beside", description=__doc__.split("\n\n")[0])
     parser.add_argument("run", type=Path, help="run folder, or a folder with a results.csv")
     parser.add_argument("figure", type=Path, help="published figure folder, e.g. results/fig7_faust_wks")
     parser.add_argument("out", type=Path)

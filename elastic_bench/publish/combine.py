@@ -22,6 +22,7 @@ import pandas as pd
 from elastic_bench.app.provenance import read_provenance, write_provenance
 from elastic_bench.app.results import summary_markdown, write_csv, write_figures
 from elastic_bench.core.io import write_atomically
+from elastic_bench.core.io import PlainHelpFormatter
 
 SAME = ("dataset", "bases", "init", "refiner", "k_init", "k_final", "stages", "geodesics")  # per method
 
@@ -110,7 +111,7 @@ def combine(out_dir: Path, part_dirs: list[Path], command: str | None = None) ->
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.publish.combine", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.publish.combine", description=__doc__.split("\n\n")[0])
     parser.add_argument("out", type=Path, help="folder of the combined publication")
     parser.add_argument("parts", type=Path, nargs="+", help="folders with results.csv and curves.csv")
     args = parser.parse_args(argv)

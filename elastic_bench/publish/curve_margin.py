@@ -13,6 +13,7 @@ import argparse
 from pathlib import Path
 
 import pandas as pd
+from elastic_bench.core.io import PlainHelpFormatter
 
 
 def curve_margin(curves: pd.DataFrame, method: str, other: str) -> pd.DataFrame:
@@ -34,7 +35,7 @@ def curve_margin(curves: pd.DataFrame, method: str, other: str) -> pd.DataFrame:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.publish.curve_margin", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.publish.curve_margin", description=__doc__.split("\n\n")[0])
     parser.add_argument("curves", type=Path, help="a run's curves.csv")
     parser.add_argument("method")
     parser.add_argument("other")

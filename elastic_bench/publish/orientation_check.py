@@ -43,6 +43,7 @@ from elastic_bench.methods.init.orientation import minimize
 from elastic_bench.core.io import write_atomically
 from elastic_bench.core.paths import data_root, project_root
 from elastic_bench.app.results import write_csv
+from elastic_bench.core.io import PlainHelpFormatter
 
 WEIGHTS = (0.0, 0.01, 0.1, 1.0)
 QUANTILES = (0.1, 0.25, 0.5, 0.75, 0.9)
@@ -177,7 +178,7 @@ def energy_ratio(scorer: Scorer, dataset: BCICPDataset, folder: str, init: Orien
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.publish.orientation_check", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.publish.orientation_check", description=__doc__.split("\n\n")[0])
     parser.add_argument("--pairs", type=int, default=16, help="seeded test pairs per dataset for the validation")
     parser.add_argument("--tune-pairs", type=int, default=8, help="seeded non-test FAUST pairs for the tuning")
     parser.add_argument("--out", type=Path, default=project_root() / "results" / "orientation_check")

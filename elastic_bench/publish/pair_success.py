@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+from elastic_bench.core.io import PlainHelpFormatter
 
 THRESHOLD = 0.05
 
@@ -36,7 +37,7 @@ def pair_success(results: pd.DataFrame, threshold: float = THRESHOLD) -> pd.Data
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m elastic_bench.publish.pair_success", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="python -m elastic_bench.publish.pair_success", description=__doc__.split("\n\n")[0])
     parser.add_argument("results", type=Path, help="a run's results.csv")
     parser.add_argument("--pairs-of", type=Path, help="another results.csv: keep only its pairs")
     parser.add_argument("--threshold", type=float, default=THRESHOLD)

@@ -24,6 +24,7 @@ from elastic_bench.publish.ablations import run_error_vs_k
 from elastic_bench.app.config import experiment_config, quick_overrides
 from elastic_bench.core.paths import project_root
 from elastic_bench.app.runner import run_overrides
+from elastic_bench.core.io import PlainHelpFormatter
 
 # Baselines are the checkout's (not shipped in the wheel: CI data, rewritten by ``update``); a wheel
 # install reads ./results/regression, or --baselines PATH.
@@ -133,11 +134,13 @@ def load_suite(baselines: Path = BASELINES) -> dict[str, SuiteMember]:
 
 def main(argv=None) -> int:
     logging.basicConfig(level=logging.INFO, format="[%(asctime)s][%(name)s][%(levelname)s] - %(message)s")
-    parser = argparse.ArgumentParser(prog="elastic-bench-regress", description=__doc__)
+    parser = argparse.ArgumentParser(formatter_class=PlainHelpFormatter, prog="elastic-bench-regress", description=__doc__)
     parser.add_argument("action", choices=["check", "update"])
     parser.add_argument("--only", nargs="*", help="suite members to run (default: all)")
     parser.add_argument("--run-dir", type=Path, help="compare existing runs in RUN_DIR/<name> instead of running")
-    parser.add_argument("--baselines", type=Path, default=BASELINES)
+    parser.add_argument("--baselines", type=Path, default=BASELINES, metavar="PATH",
+                        help="folder of the committed baselines: suite.yaml and one folder per suite member with its "
+                             "results.csv and curves.csv (default: the checkout's results/regression)")
     args = parser.parse_args(argv)
     if not (args.baselines / "suite.yaml").is_file():
         parser.error(f"no regression suite at {args.baselines / 'suite.yaml'}: the baselines are the repository's "
