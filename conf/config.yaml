@@ -31,7 +31,9 @@ report:
 hydra:
   help:
     app_name: elastic-bench
-  callbacks:   # report/index.html at the end of every run and sweep (report.html=false: none)
+  callbacks:   # the output folder, made first (one line if it cannot be); report/index.html at the end of every run and sweep (report.html=false: none)
+    output_folders:
+      _target_: elastic_bench.app.sweep.OutputFolders
     html_report:
       _target_: elastic_bench.publish.html.callback.HtmlReport
   run:   # the overrides, bounded: paths reduced to their last component + hash, long names cut + hash

@@ -444,3 +444,14 @@ def test_the_default_cumulative_title_fits_the_figure():
     FigureCanvasAgg(fig).draw()
     box = fig.axes[0].title.get_window_extent(fig.canvas.get_renderer())
     assert box.x0 >= 0 and box.x1 <= fig.bbox.x1 and box.y1 <= fig.bbox.y1
+
+
+@pytest.mark.slow
+def test_an_output_folder_that_cannot_be_made_is_one_line_naming_it(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    for args in (["hydra.run.dir=" + str(blocker / "run")], ["-m", "hydra.sweep.dir=" + str(blocker / "sweep"), "pairs=1,2"]):
+        proc = run_app(*args, cwd=tmp_path, check=False)
+        assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr[-2000:]
+        (line,) = [l for l in proc.stderr.splitlines() if l.startswith("elastic-bench: ")]
+        assert "cannot make the output folder" in line and str(blocker) in line and "Not a directory" in line
