@@ -355,7 +355,7 @@ def test_a_target_the_heat_judge_is_off_on_is_scored_with_exact_geodesics(tmp_pa
     heat = point_errors(stored["p2p"], target, truth, HeatGeodesics())
     np.testing.assert_allclose(stored["errors"], exact, rtol=1e-9, atol=1e-12)
     assert np.abs(heat - exact).sum() > 0.03 * exact.sum()  # heat would have scored it differently
-    assert "exact geodesics" in (out / "summary.md").read_text()
+    assert "1 pair above the bound scored with exact geodesics instead" in (out / "summary.md").read_text()
     strict = run_app(*args, "eval.self_check.strict=true", f"hydra.run.dir={tmp_path / 's'}", cwd=tmp_path, check=False)
     line = one_line_error(strict)
     assert "no pair succeeded" in line

@@ -113,7 +113,12 @@ def judge_deviation_note(results: pd.DataFrame) -> str:
     if "geodesic_deviation" not in results or results["geodesic_deviation"].isna().all():
         return ""
     worst = results.loc[results["geodesic_deviation"].idxmax()]
-    return f" (self-check against exact geodesics: at most {worst['geodesic_deviation']:.1%} off, on the target of {worst['pair']})"
+    note = f" (self-check against exact geodesics: at most {worst['geodesic_deviation']:.1%} off, on the target of {worst['pair']}"
+    if "judge" in results:
+        fell_back = results.loc[results["judge"].astype(str).str.startswith("exact:"), "pair"].nunique()
+        if fell_back:
+            note += f"; {plural(fell_back, 'pair')} above the bound scored with exact geodesics instead (column judge)"
+    return note + ")"
 
 
 def write_figures(curves: pd.DataFrame, out_dir: Path, title: str) -> None:
