@@ -5,13 +5,15 @@ site_description: Reproducible experiments with the elastic basis for spectral s
 docs_dir: docs
 site_dir: site
 strict: true
+exclude_docs: |
+  tools/
 theme:
   name: material
   features:
     - navigation.sections
     - content.code.copy
 hooks:
-  - tools/docs_hooks.py
+  - docs/tools/docs_hooks.py
 nav:
   - Home: index.md
   - Getting started: getting-started.md

@@ -255,10 +255,10 @@ def test_local_links_resolve():
 
 
 def test_configuration_reference_is_generated_from_conf():
-    spec = importlib.util.spec_from_file_location("config_reference", ROOT / "tools" / "config_reference.py")
+    spec = importlib.util.spec_from_file_location("config_reference", ROOT / "docs" / "tools" / "config_reference.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    assert module.PAGE.read_text() == module.render(), "run: python tools/config_reference.py"
+    assert module.PAGE.read_text() == module.render(), "run: python docs/tools/config_reference.py"
     text = module.PAGE.read_text()
     for group, *_ in module.GROUPS:
         for path in (ROOT / "conf" / group).glob("*.yaml"):

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from mkdocs.structure.files import File
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 KINDS = {".md", ".png", ".csv", ".json"}
 LINK = re.compile(r"\]\((?P<target>(?:\.\./)+results/[^)#\s]+)(?P<anchor>#[^)\s]*)?\)")
 
