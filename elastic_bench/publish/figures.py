@@ -26,7 +26,7 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from elastic_bench.publish.ablations import run_error_vs_k
-from elastic_bench.core.io import write_atomically
+from elastic_bench.core.io import PlainHelpFormatter, write_atomically
 from elastic_bench.app.provenance import cpu_seconds, provenance, read_provenance, write_provenance
 from elastic_bench.core.sparse_factor import default_backend
 from elastic_bench.app.config import build, experiment_config, quick_overrides
@@ -287,7 +287,7 @@ def main(argv=None) -> int:
 
 def _main(argv) -> int:
     logging.basicConfig(level=logging.INFO, format="[%(asctime)s][%(name)s][%(levelname)s] - %(message)s")
-    parser = argparse.ArgumentParser(prog="elastic-bench-figure", description=__doc__)
+    parser = argparse.ArgumentParser(prog="elastic-bench-figure", description=__doc__, formatter_class=PlainHelpFormatter)
     parser.add_argument("name", choices=available(), help="experiment (paper figure) to regenerate")
     parser.add_argument("--quick", action="store_true", help="a few pairs with the experiment's quick overrides")
     parser.add_argument("--shards", type=int, metavar="N",
