@@ -57,7 +57,10 @@ def wheel_venv(tmp_path_factory) -> tuple[Path, dict]:
         site = Path(_run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], tmp, env).strip())
         ours = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
         (site / "_outer_deps.pth").write_text("\n".join(sorted(ours)) + "\n")
-        _run([sys.executable, "-m", "pip", "--python", str(python), "install", "-q", "--no-deps", "--no-index", str(wheel)], tmp, env)
+        # --ignore-installed: the outer environment may hold a (non-editable) elastic_bench of its own, which
+        # the .pth makes visible; the wheel must still land in this venv and shadow it.
+        _run([sys.executable, "-m", "pip", "--python", str(python), "install", "-q", "--no-deps", "--no-index",
+              "--ignore-installed", str(wheel)], tmp, env)
     return venv, env
 
 
