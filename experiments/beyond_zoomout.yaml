@@ -4,8 +4,8 @@
 # non-isometric pairs, beside the start itself; the published BCICP maps from the same start are scored by
 # a second run (dataset.maps=WKSini_direct_BCICP method=published). The bending weight is the paper's
 # non-isometric one (Sec. 5.1, delta^2 = 1e-5), k 20 -> 100 at step 1, all fixed before any result.
-# Publication: results/beyond_zoomout/ (a fixed subset: every 4th pair of test_pairs.txt, shard=0
-# shard_count=4, chosen by list position).
+# Publication: results/beyond_zoomout/ (a fixed subset: every 8th pair of test_pairs.txt from the first,
+# 10 of the 79, chosen by list position; the first plan, every 4th pair, did not fit the session's time).
 defaults:
   - override /dataset: tosca_noniso_dev
   - override /init: file_map

@@ -21,6 +21,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 
 from elastic_bench.core import fmap as fm
 from elastic_bench.core import progress
@@ -40,7 +41,7 @@ def bijective_fmap(p2p: np.ndarray, psi1: Basis, psi2: Basis, k: int, weighted: 
     if weighted:
         root = np.sqrt(np.repeat(psi1.mass, c))[:, None]
         image, source = root * image, root * source
-    return np.linalg.lstsq(image, source, rcond=None)[0]
+    return sla.lstsq(image, source, lapack_driver="gelsy")[0]  # QR with pivoting: the SVD's answer, faster
 
 
 def bijective_vertex_map(fmap_d: np.ndarray, psi1: Basis, psi2: Basis, backend: str = "auto") -> np.ndarray:
