@@ -17,19 +17,17 @@ their lumped mass, as every other projection here (Eq. 4)."""
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
 
 from elastic_bench.core import fmap as fm
-from elastic_bench.core import progress
 from elastic_bench.core.basis import Basis
 from elastic_bench.core.correspondence import Correspondence
 from elastic_bench.core.knn import nearest_neighbors, single_threaded_blas
 from elastic_bench.core.validation import check_bases
-from elastic_bench.methods.refine.common import check_sizes, size_schedule, start_k, start_vertex_map
+from elastic_bench.methods.refine.common import check_sizes, run_steps, size_schedule, start_k, start_vertex_map
 
 
 def bijective_fmap(p2p: np.ndarray, psi1: Basis, psi2: Basis, k: int, weighted: bool = True) -> np.ndarray:
@@ -90,11 +88,5 @@ class BijectiveZoomOut:
 
     def __call__(self, start: Correspondence, basis1: Basis, basis2: Basis) -> Correspondence:
         with single_threaded_blas():
-            history, t0 = [], time.perf_counter()
-            for k, p2p, _ in self.steps(start, basis1, basis2):
-                now = time.perf_counter()
-                history.append({"step": "bijective_zoomout", "k": k, "seconds": now - t0})
-                t0 = now
-                progress.report(f"bijective ZoomOut k={k}/{self.k_max}")
-        history[-1]["final"] = True
+            p2p, _, history = run_steps(self.steps(start, basis1, basis2), "bijective_zoomout", "bijective ZoomOut", self.k_max)
         return Correspondence(p2p, None, None, history)

@@ -13,7 +13,11 @@ concatenates the stages'. The contracts of refiners and converters are the Proto
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
+
+from elastic_bench.core import progress
 
 from elastic_bench.core.basis import Basis
 from elastic_bench.core.correspondence import Correspondence
@@ -58,3 +62,16 @@ def check_sizes(who: str, k_min: int | None, k_max: int, step: int) -> None:
         raise ValueError(f"{who} needs 1 <= k_min <= k_max, got k_min={k_min}, k_max={k_max}")
     if step < 1:
         raise ValueError(f"{who} step must be a positive integer, got {step}")
+
+
+def run_steps(steps, step: str, label: str, k_max: int):
+    """Drain a refiner's ``steps`` (``(k, vertex map, functional map or None)`` per size), timing each size and
+    reporting progress; returns the last vertex map and functional map and the stage's history."""
+    history, t0 = [], time.perf_counter()
+    for k, p2p, fmap in steps:
+        now = time.perf_counter()
+        history.append({"step": step, "k": k, "seconds": now - t0})
+        t0 = now
+        progress.report(f"{label} k={k}/{k_max}")
+    history[-1]["final"] = True
+    return p2p, fmap, history

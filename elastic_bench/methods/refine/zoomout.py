@@ -2,18 +2,16 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from elastic_bench.core import fmap as fm
-from elastic_bench.core import progress
 from elastic_bench.core.basis import Basis
 from elastic_bench.core.correspondence import Correspondence
 from elastic_bench.core.convert import make_converter
 from elastic_bench.core.knn import single_threaded_blas
-from elastic_bench.methods.refine.common import check_sizes, size_schedule, start_k, start_vertex_map, usable_start_fmap
+from elastic_bench.methods.refine.common import check_sizes, run_steps, size_schedule, start_k, start_vertex_map, usable_start_fmap
 
 
 @dataclass(frozen=True)
@@ -57,13 +55,7 @@ class ZoomOut:
 
     def __call__(self, start: Correspondence, basis1: Basis, basis2: Basis) -> Correspondence:
         with single_threaded_blas():
-            history, t0 = [], time.perf_counter()
-            for k, p2p, fmap in self.steps(start, basis1, basis2):
-                now = time.perf_counter()
-                history.append({"step": "zoomout", "k": k, "seconds": now - t0})
-                t0 = now
-                progress.report(f"ZoomOut k={k}/{self.k_max}")
-        history[-1]["final"] = True
+            p2p, fmap, history = run_steps(self.steps(start, basis1, basis2), "zoomout", "ZoomOut", self.k_max)
         return Correspondence(p2p, fmap, basis1.tag, history)
 
     def steps(self, start: Correspondence, basis1: Basis, basis2: Basis):
