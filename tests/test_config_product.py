@@ -33,6 +33,9 @@ KNOWN_INCOMPATIBILITIES = [
     r"has no ground truth",
     r"smallest mesh of the selected pairs has \d+ vertices, which allows at most",  # the tiny folder fixture
     r"hybrid basis: part 'elastic' must be a elastic basis builder",  # bases.elastic filled with another kind
+    # an initializer's k above a later stage's fixed k_max (init=wks_orientation's k = 50 before the LB ZoomOut
+    # to 20 of lb_then_elastic / lb_then_hybrid), refused before any work
+    r"runs from k_min = \d+ \(the previous stage's final k, where it starts\) to k_max = \d+; it needs 1 <= k_min <= k_max",
 ]
 
 

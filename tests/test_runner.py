@@ -325,14 +325,20 @@ def test_sigint_writes_results_for_the_finished_pairs_and_says_how_to_resume(tmp
 
 
 def readme_running_commands() -> list[list[str]]:
-    """The ``elastic-bench`` lines of the README's Running section, as override lists (comments dropped)."""
+    """The single-run ``elastic-bench`` lines of the README's and the getting-started page's bash blocks, as
+    override lists (comments dropped; sweeps, ``-m``, left out)."""
+    import re
+
     from elastic_bench.core.paths import REPO_ROOT
 
-    text = (REPO_ROOT / "README.md").read_text()
-    section = text[text.index("## Running"):text.index("## Sweeps")]
-    block = section[section.index("```bash") + 7:section.index("```", section.index("```bash") + 7)]
-    lines = [line.split("#", 1)[0].split() for line in block.splitlines()]
-    return [words[1:] for words in lines if words and words[0] == "elastic-bench"]
+    commands = []
+    for page in (REPO_ROOT / "README.md", REPO_ROOT / "docs" / "getting-started.md"):
+        for block in re.findall(r"```bash\n(.*?)```", page.read_text(), re.S):
+            for line in block.splitlines():
+                words = line.split("#", 1)[0].split()
+                if words and words[0] == "elastic-bench" and "-m" not in words and not line.rstrip().endswith("\\"):
+                    commands.append(words[1:])
+    return commands
 
 
 def test_every_readme_running_command_passes_the_checks_before_work(shared_data, tmp_path):
@@ -344,7 +350,7 @@ def test_every_readme_running_command_passes_the_checks_before_work(shared_data,
     from elastic_bench.app.runner import Run
 
     commands = readme_running_commands()
-    assert len(commands) >= 5 and ["dataset=faust_5k", "pairs=3"] in commands
+    assert len(commands) >= 5 and ["dataset=faust_5k", "pairs=1"] in commands
     for overrides in commands:
         with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
             cfg = compose("config", overrides=overrides)
