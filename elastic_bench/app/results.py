@@ -27,9 +27,14 @@ def method_curves(results: pd.DataFrame, store: RunStore, thresholds: np.ndarray
     frames = []
     for method, group in results.groupby("method", sort=False):
         errors = {pair: store.load(method, pair)["errors"] for pair in group["pair"]}
-        judges = ", ".join(dict.fromkeys(map(str, group["geodesics"])))  # several where the judge fell back to exact
-        frames.append(curves_frame(errors, thresholds, judges).assign(method=method))
+        frames.append(curves_frame(errors, thresholds, judge_names(group)).assign(method=method))
     return pd.concat(frames, ignore_index=True)[["method", "curve", "threshold", "fraction", "geodesics"]]
+
+
+def judge_names(results: pd.DataFrame) -> str:
+    """The geodesic backends that scored ``results``, in order of first use (several where the judge fell back
+    to exact geodesics on some targets)."""
+    return ", ".join(dict.fromkeys(map(str, results["geodesics"])))
 
 
 def plural(count: int, word: str) -> str:
@@ -71,9 +76,11 @@ def summary_table(results: pd.DataFrame) -> pd.DataFrame:
 
 def failure_counts(failures) -> str:
     """``0 failures``, or ``3 failed pair/method runs on 1 pair``: the two counts kept apart."""
-    failures = list(failures) if not isinstance(failures, int) else failures
-    if isinstance(failures, int) or not failures:
-        return f"{failures if isinstance(failures, int) else 0} failures"
+    if isinstance(failures, int):
+        return f"{failures} failures"
+    failures = list(failures)
+    if not failures:
+        return "0 failures"
     pairs = len({f["pair"] for f in failures})
     return f"{plural(len(failures), 'failed pair/method run')} on {plural(pairs, 'pair')}"
 
@@ -96,10 +103,9 @@ def summary_markdown(results: pd.DataFrame, failures, methods=None) -> str:
     """``summary.md``: dataset, pairs, failures (``failures``: the failure records, or their count), the error
     definition, for a partial run which pairs are compared (:func:`completeness_note`), and
     :func:`summary_table`."""
-    geodesics = ", ".join(dict.fromkeys(map(str, results["geodesics"])))
     return (
         f"# {results['dataset'].iloc[0]}: {plural(results['pair'].nunique(), 'pair')}, {failure_counts(failures)}\n\n"
-        f"Errors: geodesic distance on the target / sqrt(area), {geodesics} geodesics"
+        f"Errors: geodesic distance on the target / sqrt(area), {judge_names(results)} geodesics"
         f"{judge_deviation_note(results)}.\n\n"
         + completeness_note(results, methods)
         + summary_table(results[results["method"].isin(methods)] if methods is not None else results)
@@ -153,8 +159,7 @@ def write_run_outputs(out_dir: Path, rows: list[dict], thresholds: np.ndarray, s
     curves = method_curves(compared, store, thresholds)
     write_csv(curves, out_dir / "curves.csv")
     dataset = results["dataset"].iloc[0]
-    geodesics = ", ".join(dict.fromkeys(map(str, compared["geodesics"])))
-    write_figures(curves, out_dir, title=f"{dataset} ({geodesics} geodesics)")
+    write_figures(curves, out_dir, title=f"{dataset} ({judge_names(compared)} geodesics)")
     text = (f"Sweep job {job}\n\n" if job else "") + summary_markdown(results, failures, methods)
     write_atomically(out_dir / "summary.md", lambda fh: fh.write(text.encode()))
     return text

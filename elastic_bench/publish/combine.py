@@ -20,7 +20,7 @@ from pathlib import Path
 import pandas as pd
 
 from elastic_bench.app.provenance import read_provenance, write_provenance
-from elastic_bench.app.results import summary_markdown, write_csv, write_figures
+from elastic_bench.app.results import judge_names, summary_markdown, write_csv, write_figures
 from elastic_bench.core.io import write_atomically
 from elastic_bench.core.io import PlainHelpFormatter
 
@@ -91,7 +91,7 @@ def combine(out_dir: Path, part_dirs: list[Path], command: str | None = None) ->
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(results, out_dir / "results.csv")
     write_csv(curves, out_dir / "curves.csv")
-    write_figures(curves, out_dir, title=f"{results['dataset'].iloc[0]} ({results['geodesics'].iloc[0]} geodesics)")
+    write_figures(curves, out_dir, title=f"{results['dataset'].iloc[0]} ({judge_names(results)} geodesics)")
     summary = summary_markdown(results, 0)
     write_atomically(out_dir / "summary.md", lambda fh: fh.write(summary.encode()))
     records = {str(p): read_provenance(p) for p in parts}
