@@ -1,6 +1,7 @@
 """Pair-level success of a run's methods: the paper's "a very low median geodesic error in 95% of the test
 pairs" (Sec. 5.3.1) as the share of pairs whose median error is under a threshold (0.05), with the kinds of
-failure: left-right flips (the symmetry-aware median is under the threshold) and the others.
+failure: left-right flips (the symmetry-aware median is under the threshold) and the others (empty where the
+dataset has no symmetry map).
 
 ``python -m elastic_bench.publish.pair_success RESULTS_CSV [--pairs-of OTHER_CSV] [--threshold 0.05] [--out CSV]``
 (``--pairs-of``: keep only the pairs of another run, to compare a subset with its part of a full run).
@@ -21,17 +22,20 @@ THRESHOLD = 0.05
 def pair_success(results: pd.DataFrame, threshold: float = THRESHOLD) -> pd.DataFrame:
     """Per method of a ``results.csv`` frame: pairs, share of pairs with a median error under ``threshold``,
     mean and symmetry-aware scores, and the failed pairs split into left-right flips and others."""
+    symmetric = "median_error_symmetric_aware" in results  # datasets without a symmetry map have no such scores
     rows = []
     for method, group in results.groupby("method", sort=False):
         failed = group[group.median_error >= threshold]
-        flips = int((failed.median_error_symmetric_aware < threshold).sum()) if len(failed) else 0
+        flips = int((failed.median_error_symmetric_aware < threshold).sum()) if symmetric else None
         rows.append({
             "method": method, "pairs": len(group),
             "share_median_below": float((group.median_error < threshold).mean()),
             "mean_error": group.mean_error.mean(), "mean_of_pair_medians": group.median_error.mean(),
-            "mean_error_symmetric_aware": group.mean_error_symmetric_aware.mean(),
-            "share_symmetric_aware_median_below": float((group.median_error_symmetric_aware < threshold).mean()),
-            "failed_pairs": len(failed), "left_right_flips": flips, "other_failures": len(failed) - flips,
+            "mean_error_symmetric_aware": group.mean_error_symmetric_aware.mean() if symmetric else None,
+            "share_symmetric_aware_median_below":
+                float((group.median_error_symmetric_aware < threshold).mean()) if symmetric else None,
+            "failed_pairs": len(failed), "left_right_flips": flips,
+            "other_failures": len(failed) - flips if symmetric else None,
         })
     return pd.DataFrame(rows)
 
