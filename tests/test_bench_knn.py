@@ -28,3 +28,18 @@ def test_bench_refuses_a_repeat_below_one(capsys):
     with pytest.raises(SystemExit) as stop:
         main(["--sizes", "30x4", "--repeat", "0"])
     assert stop.value.code == 2 and "--repeat" in capsys.readouterr().err
+
+
+def test_screened_table_rows_agree_with_the_float32_search(capsys):
+    pytest.importorskip("torch", reason="torch is not installed (pip install 'elastic_bench[accel]'; CI installs it)")
+    assert main(["--sizes", "300x10", "--screened", "--no-tiles", "--repeat", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "CPU matrix units" in out and "float32 (brute)" in out and "bf16 bound, f32 product" in out
+    rows = [line for line in out.splitlines() if "screened" in line and "300 x 10" in line]
+    assert len(rows) == 2 and all(line.rstrip().endswith("True") for line in rows)
+
+
+def test_no_tiles_needs_screened(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--sizes", "30x4", "--no-tiles"])
+    assert stop.value.code == 2

@@ -1,6 +1,6 @@
 """Speed of generalized ZoomOut on a FAUST 5k pair, against pyFM and an authors'-style baseline.
 
-``python -m elastic_bench.bench refine [--source tr_reg_080 --target tr_reg_081] [--k-min 20 --k-max 150]``
+``python -m elastic_bench.bench refine [--source tr_reg_080 --target tr_reg_081] [--k-min 20 --k-max 150] [--backends auto screened_bf16]``
 
 For the LB and the (projected) elastic basis, from the same start vertex map (the ground truth seen
 through a k_min x k_min functional map in the first basis listed), prints the wall and CPU time of
@@ -13,6 +13,12 @@ through a k_min x k_min functional map in the first basis listed), prints the wa
 with the fraction of vertices where each baseline's final map equals ours, and each map's error
 (mean Euclidean distance to the true image on the unit-area target). With both bases, also hybrid ZoomOut
 (k_min, 0) -> (k_max, k_max) in their hybrid basis, its time as a multiple of LB ZoomOut's.
+
+With several ``--backends`` (nearest-neighbour back-ends, :mod:`elastic_bench.core.knn`; the first is the reference,
+``auto`` by default), each further one adds two rows per basis: ours and the floor with that back-end, their
+``equal`` column the share of vertices where the final map equals the first back-end's (1.0: identical maps), and
+for a screened back-end the candidates per search row re-evaluated in float64 and the share of rows with more than
+one, over all the floor's searches.
 """
 
 from __future__ import annotations
@@ -32,7 +38,7 @@ from elastic_bench.bases.elastic import ElasticBasis
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
 from elastic_bench.core.correspondence import Correspondence
 from elastic_bench.core.ground_truth import GroundTruth
-from elastic_bench.core.knn import nearest_neighbors, single_threaded_blas
+from elastic_bench.core.knn import BACKENDS, nearest_neighbors, screened_search, single_threaded_blas
 from elastic_bench.core.mesh import load_mesh
 from elastic_bench.core.paths import data_root
 from elastic_bench.core.convert import OrthonormalConverter
@@ -72,16 +78,28 @@ def authors_style_zoomout(p2p, basis1, basis2, refiner: ZoomOut) -> np.ndarray:
     return vertex_map(c)
 
 
-def nearest_neighbor_floor(p2p, basis1, basis2, refiner: ZoomOut) -> tuple[float, float, np.ndarray]:
-    """Re-run our iterations, timing only the nearest-neighbour searches: (wall s, CPU s, final map)."""
+def nearest_neighbor_floor(p2p, basis1, basis2, refiner: ZoomOut, stats: dict | None = None) -> tuple[float, float, np.ndarray]:
+    """Re-run our iterations, timing only the nearest-neighbour searches: (wall s, CPU s, final map). For a
+    screened back-end, ``stats`` (if given) sums the searches' rows, candidates and rows with several."""
     total, cpu = 0.0, 0.0
+    screened = refiner.backend.startswith("screened") and stats is not None
+
+    def search(queries, points):
+        if not screened:
+            return nearest_neighbors(queries, points, refiner.backend)
+        one = {}
+        found = screened_search(queries, points, refiner.backend.partition("_")[2] or None, stats=one)
+        for key in ("rows", "candidates", "verified_rows"):
+            stats[key] = stats.get(key, 0) + one[key]
+        return found
+
     with single_threaded_blas():
         conv = OrthonormalConverter(basis1, basis2, refiner.k_max, refiner.regularized, refiner.backend)
         c = conv.fmap(p2p, refiner.k_min)
         for k in [*refiner.schedule(), None]:
             queries, points = conv.embeddings(c)
             t0, c0 = time.perf_counter(), time.process_time()
-            p2p = nearest_neighbors(queries, points, refiner.backend)
+            p2p = search(queries, points)
             total += time.perf_counter() - t0
             cpu += time.process_time() - c0
             if k is not None:
@@ -113,6 +131,13 @@ def main(argv=None) -> int:
     parser.add_argument("--bases", default="lb,elastic", help="comma-separated subset of lb,elastic")
     parser.add_argument("--skip-authors", action="store_true", help="skip the slow authors'-style baseline")
     parser.add_argument("--no-cache", action="store_true", help="recompute the bases")
+    parser.add_argument("--backends", nargs="+", choices=BACKENDS, default=["auto"],
+                        help="nearest-neighbour back-ends; the first is the reference, each further one adds its rows")
+    parser.add_argument("--backend-rows", choices=["both", "ours", "floor"], default="both",
+                        help="rows of each further back-end: ours and the floor, or one of them (the floor's final map is "
+                             "ZoomOut's with that back-end too: the same iterations)")
+    parser.add_argument("--repeat-backends", type=int, default=1,
+                        help="runs of ours and of the floor with each further back-end (the fastest is printed)")
     args = parser.parse_args(argv)
 
     root = (Path(args.data) if args.data else data_root()) / "faust_5k" / "vtx_5k"
@@ -133,14 +158,16 @@ def main(argv=None) -> int:
         return float(np.linalg.norm(target.vertices[p2p] - target.vertices[gt], axis=1).mean())
 
     start = DirectConversion(args.k_min)(Correspondence(gt), *bases[kinds[0]]).p2p
-    refiner = ZoomOut(args.k_min, args.k_max, args.step)
+    refiner = ZoomOut(args.k_min, args.k_max, args.step, backend=args.backends[0])
     n_iter = len(refiner.schedule()) + 1
     print(f"pair {args.source} -> {args.target} ({source.n_vertices} -> {target.n_vertices} vertices); "
           f"ZoomOut k = {args.k_min}..{args.k_max} step {args.step} ({n_iter} searches); "
-          f"start error {error(start):.4f}; {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
+          f"start error {error(start):.4f}; {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}; "
+          f"nearest-neighbour back-end {args.backends[0]}")
     header = f"{'basis':8s} {'method':32s} {'wall s':>7s} {'cpu s':>7s} {'x ours':>7s} {'equal':>7s} {'error':>7s}"
     print(header)
     print("-" * len(header))
+    notes = []
     for kind, (b1, b2) in bases.items():
         seconds, cpu, ours = _timed(lambda: refiner(Correspondence(start), b1, b2), args.repeat)
         rows = [("ours (ZoomOut, fast path)", seconds, cpu, ours.p2p)]
@@ -151,9 +178,21 @@ def main(argv=None) -> int:
             rows.append(("pyFM zoomout_refine", *_timed(lambda: pyfm(Correspondence(start), b1, b2).p2p)))
         if not args.skip_authors:
             rows.append(("authors' style (sqrtm, KD-tree)", *_timed(lambda: authors_style_zoomout(start, b1, b2, refiner))))
+        for backend in args.backends[1:]:
+            other = ZoomOut(args.k_min, args.k_max, args.step, backend=backend)
+            if args.backend_rows in ("both", "ours"):
+                rows.append((f"ours, {backend}", *_timed(lambda: other(Correspondence(start), b1, b2).p2p, args.repeat_backends)))
+            stats = {}
+            if args.backend_rows in ("both", "floor"):
+                floors = [nearest_neighbor_floor(start, b1, b2, other, stats) for _ in range(args.repeat_backends)]
+                rows.append((f"floor, {backend}", *min(floors, key=lambda f: f[0])))
+            if stats:
+                notes.append(f"{kind} {backend}: {stats['candidates'] / stats['rows']:.1f} candidates per search row "
+                             f"re-evaluated in float64, {stats['verified_rows'] / stats['rows']:.1%} of the rows with "
+                             f"more than one ({stats['rows'] // args.repeat_backends} rows per floor run)")
         for name, wall, cpu_s, p2p in rows:
             print(f"{kind:8s} {name:32s} {wall:7.2f} {cpu_s:7.2f} {wall / seconds:7.2f} "
-                  f"{np.mean(p2p == ours.p2p):7.1%} {error(p2p):7.4f}")
+                  f"{np.mean(p2p == ours.p2p):7.1%} {error(p2p):7.4f}", flush=True)
     if {"lb", "elastic"} <= set(bases):  # the hybrid basis of both: its ZoomOut (k_min, 0) -> (k_max, k_max)
         h1, h2 = (combine_bases(a, b) for a, b in zip(bases["lb"], bases["elastic"]))
         hybrid = HybridZoomOut(start=(args.k_min, 0), end=(args.k_max, args.k_max), step=args.step)
@@ -161,5 +200,7 @@ def main(argv=None) -> int:
         lb_seconds = _timed(lambda: refiner(Correspondence(start), *bases["lb"]), args.repeat)[0]
         print(f"{'hybrid':8s} {f'HybridZoomOut ({len(hybrid.schedule())} searches)':32s} {seconds:7.2f} {cpu:7.2f} "
               f"{seconds / lb_seconds:7.2f} {'(x LB)':>7s} {error(result.p2p):7.4f}")
+    for note in notes:
+        print(note)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
     return 0
