@@ -7,6 +7,7 @@ this file; a new component needs one module and one YAML (``test_a_new_plugin_is
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import sys
 import textwrap
@@ -34,6 +35,14 @@ TINY = {
     "lab": ["bases.lab.k_steklov=3", "bases.lab.min_ring=5", "bases.lab.radius=0.02", "bases.lab.k_interior=30",
             "methods.lab.0.init.n_shifts=20"],
 }
+# Initializers that read a file the tiny dataset provides (written by tiny_root).
+TINY_INIT = {"learned_features": ["init.weights=${dataset.root}/diffusionnet.pth", "init.k_eig=40"]}
+NEEDS_TORCH = {("init", "learned_features")}  # skipped, with the reason, where the learned extra is missing
+
+
+def skip_without_torch(group: str, option: str) -> None:
+    if (group, option) in NEEDS_TORCH:
+        pytest.importorskip("torch", reason="init=learned_features needs the learned extra (torch)")
 
 
 def options(group: str) -> list[str]:
@@ -55,6 +64,10 @@ def tiny_root(tmp_path_factory):
     from scipy.spatial import cKDTree
 
     write_lines(root / "initial_maps" / "s__t.txt", cKDTree(pair.target.vertices).query(pair.source.vertices)[1])
+    if importlib.util.find_spec("torch") is not None:  # init=learned_features reads a (tiny, random) DiffusionNet
+        from tests.test_learned import write_random_weights
+
+        write_random_weights(root / "diffusionnet.pth")
     return root
 
 
@@ -63,7 +76,7 @@ def option_overrides(group: str, option: str) -> list[str]:
     if group == "method":
         return [f"method={option}"] + (["init=file_map"] if option == "published" else []) + TINY.get(option, [])
     if group == "init":
-        return [f"init={option}", "method=elastic"]
+        return [f"init={option}", "method=elastic"] + TINY_INIT.get(option, [])
     if group == "refiner":
         return [f"refiner={option}", "method=lb" if option == "pyfm_zoomout" else "method=elastic"]
     if group == "basis":
@@ -96,6 +109,7 @@ def small(cfg_overrides: list[str]) -> list[str]:
 
 @pytest.mark.parametrize("group, option", CASES, ids=[f"{g}={o}" for g, o in CASES])
 def test_every_option_runs_end_to_end(group, option, tiny_root, tmp_path):
+    skip_without_torch(group, option)
     overrides = [f"dataset=folder", f"dataset.root={tiny_root}", *SMALL, *option_overrides(group, option)]
     overrides += [o for o in small(overrides) if not any(o.split("=")[0] == x.split("=")[0] for x in overrides)]
     if group == "geodesics":
@@ -133,6 +147,7 @@ def test_every_component_rejects_a_bad_input_with_a_user_error(group, option, ti
     """Basis builders given a mesh too small for their k; every method (through its stages' pipeline)
     given bases of other meshes than the pair's; every refiner given a start that points past the target;
     the judge asked for a vertex the mesh lacks."""
+    skip_without_torch(group, option)
     from elastic_bench.datasets.folder import FolderDataset
     from elastic_bench.methods.pipeline import run_method
     from tests.meshes import icosphere

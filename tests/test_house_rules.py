@@ -1,7 +1,7 @@
 """Rules of the house for imports (from the source, see ``tests/import_graph.py``, which also prints
 the whole graph and its height): the packages are layers, and no module reaches up.
 
-    core  <-  bases, evaluation, datasets, viz  <-  methods  <-  app  <-  publish  <-  bench
+    core  <-  bases, evaluation, datasets, viz, learned  <-  methods  <-  app  <-  publish  <-  bench
 
 A package may import its own modules and any lower layer; packages of one layer do not import each other.
 ``elastic_bench.contracts`` (the plugin Protocols) imports nothing of ours at run time."""
@@ -11,7 +11,7 @@ import pytest
 from tests.import_graph import graph, longest_chain
 
 P = "elastic_bench."
-LAYERS = [["core"], ["bases", "evaluation", "datasets", "viz"], ["methods"], ["app"], ["publish"], ["bench"]]
+LAYERS = [["core"], ["bases", "evaluation", "datasets", "viz", "learned"], ["methods"], ["app"], ["publish"], ["bench"]]
 LAYER = {package: level for level, packages in enumerate(LAYERS) for package in packages}
 
 
