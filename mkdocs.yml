@@ -26,10 +26,12 @@ nav:
       - Elastic ZoomOut: methods/elastic.md
       - LB then elastic: methods/lb-then-elastic.md
       - Hybrid basis: methods/hybrid.md
+      - Bijective refinements: methods/non-isometric.md
       - SmoothShells: methods/smooth-shells.md
       - LAB: methods/lab.md
       - RHM: methods/rhm.md
       - Published maps and none: methods/published.md
+      - Learned features (start): methods/learned-features.md
   - Datasets: datasets.md
   - The judge: judge.md
   - Reproduction: reproduction.md
