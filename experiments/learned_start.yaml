@@ -5,9 +5,11 @@
 # Every refinement runs as in Fig. 7: k 20 -> 150, step 1 (from the start's vertex map at k = 20); hybrid from
 # (20, 0) to (75, 75), i.e. 150 functions in all, step 1.
 # The weights saw FAUST shapes 0-79 in training: only CLEAN pairs (both shapes in 80-99) are here. The pairs are a
-# FIXED SUBSET chosen before any result, sized by the measured cost (about 70 s of one core per pair for the five
-# methods) to about an hour: the 190 unordered pairs among shapes 80-99 in lexicographic order, every 5th one from
-# the first (38 pairs), listed below as dataset.pairs; results/learned_start/ labels it a subset everywhere.
+# FIXED SUBSET chosen before any result, sized by the measured cost to about an hour of this shared machine: the
+# 190 unordered pairs among shapes 80-99 in lexicographic order, every 10th one from the first (19 pairs), listed
+# below as dataset.pairs; results/learned_start/ labels it a subset everywhere. (Every 5th, 38 pairs, was planned
+# from 70 s of one core per pair; under the machine's load a pair took 220 s of wall time, so the list was halved
+# to every 10th, a subset of the first, before any result was read.)
 defaults:
   - override /dataset: faust_5k
   - override /init: learned_features
@@ -46,16 +48,11 @@ methods:
     - {basis: elastic, refine: "${refiner}"}
 dataset:
   pairs: [
-    "tr_reg_080 tr_reg_081", "tr_reg_080 tr_reg_086", "tr_reg_080 tr_reg_091", "tr_reg_080 tr_reg_096",
-    "tr_reg_081 tr_reg_083", "tr_reg_081 tr_reg_088", "tr_reg_081 tr_reg_093", "tr_reg_081 tr_reg_098",
-    "tr_reg_082 tr_reg_086", "tr_reg_082 tr_reg_091", "tr_reg_082 tr_reg_096", "tr_reg_083 tr_reg_085",
-    "tr_reg_083 tr_reg_090", "tr_reg_083 tr_reg_095", "tr_reg_084 tr_reg_085", "tr_reg_084 tr_reg_090",
-    "tr_reg_084 tr_reg_095", "tr_reg_085 tr_reg_086", "tr_reg_085 tr_reg_091", "tr_reg_085 tr_reg_096",
-    "tr_reg_086 tr_reg_088", "tr_reg_086 tr_reg_093", "tr_reg_086 tr_reg_098", "tr_reg_087 tr_reg_091",
-    "tr_reg_087 tr_reg_096", "tr_reg_088 tr_reg_090", "tr_reg_088 tr_reg_095", "tr_reg_089 tr_reg_090",
-    "tr_reg_089 tr_reg_095", "tr_reg_090 tr_reg_091", "tr_reg_090 tr_reg_096", "tr_reg_091 tr_reg_093",
-    "tr_reg_091 tr_reg_098", "tr_reg_092 tr_reg_096", "tr_reg_093 tr_reg_095", "tr_reg_094 tr_reg_095",
-    "tr_reg_095 tr_reg_096", "tr_reg_096 tr_reg_098"
+    "tr_reg_080 tr_reg_081", "tr_reg_080 tr_reg_091", "tr_reg_081 tr_reg_083", "tr_reg_081 tr_reg_093",
+    "tr_reg_082 tr_reg_086", "tr_reg_082 tr_reg_096", "tr_reg_083 tr_reg_090", "tr_reg_084 tr_reg_085",
+    "tr_reg_084 tr_reg_095", "tr_reg_085 tr_reg_091", "tr_reg_086 tr_reg_088", "tr_reg_086 tr_reg_098",
+    "tr_reg_087 tr_reg_096", "tr_reg_088 tr_reg_095", "tr_reg_089 tr_reg_095", "tr_reg_090 tr_reg_096",
+    "tr_reg_091 tr_reg_098", "tr_reg_093 tr_reg_095", "tr_reg_095 tr_reg_096"
   ]
 figure:
   claim: >-
@@ -63,5 +60,5 @@ figure:
     97% or more of the clean FAUST test pairs (the paper: 95% from its WKS start)
   quick: ["pairs=1", "refiner.k_max=30", "methods.learned_hybrid.1.refine.end=[15,15]"]
   notes:
-    - "A FIXED SUBSET: 38 of the 190 clean FAUST 5k pairs (both shapes in 80-99, every 5th in lexicographic order from the first), chosen before any result."
+    - "A FIXED SUBSET: 19 of the 190 clean FAUST 5k pairs (both shapes in 80-99, every 10th in lexicographic order from the first), chosen before any result."
     - "Weights: ../shared/models/diffusionnet/faust_hks.pth (trained on FAUST 5k shapes 0-79); no pair here touches a training shape."
