@@ -60,3 +60,15 @@ def test_the_command_line_says_what_is_missing_in_one_line(runs, tmp_path, capsy
     assert main([str(runs / "figure"), str(tmp_path)]) == 1
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "not a publication (no results.csv, curves.csv)" in err
+
+
+def test_a_method_on_a_subset_keeps_its_colour_and_is_dashed():
+    from elastic_bench.viz.plots import method_color, method_styles
+
+    label = subset_label("elastic", 100)
+    assert method_color(label) == method_color("elastic")
+    styles = method_styles(["elastic", label, subset_label("lab", 100)])
+    assert styles["elastic"]["linestyle"] == "-" and styles[label]["linestyle"] == "--"
+    assert styles[subset_label("lab", 100)]["linestyle"] == "--"
+    same_colour = [subset_label(m, 100) for m in ("lab", "rhm", "smooth_shells", "x", "y", "z")]
+    assert all(style["linestyle"] != "-" for style in method_styles(same_colour).values())

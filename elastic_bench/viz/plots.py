@@ -36,6 +36,7 @@ _OTHERS = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#6a3d9a")
 _LINESTYLES = ("-", "--", ":", "-.")
 _DASHED_TOKENS = ("unregularized", "unregularised", "unreg", "adjoint")
 _CONVERSION_TOKENS = ("regularized", "regularised", "reg") + _DASHED_TOKENS
+_SUBSET = re.compile(r"\s*\(subset\b[^()]*\)\s*$")  # "NAME (subset, 100 pairs)": a note on the pairs, not the method
 
 FIGSIZE = (4.6, 3.4)
 DPI = 150
@@ -53,12 +54,13 @@ def _stable_index(label: str, modulo: int) -> int:
 def method_color(label: str) -> str:
     """Colour (hex) of a method label; depends on the label only.
 
-    Words about the conversion (``regularized``, ``unregularized``, ``adjoint``) are ignored, so
-    both conversions of one method share a colour and differ by line style. A label that is then
+    Words about the conversion (``regularized``, ``unregularized``, ``adjoint``) and a trailing
+    ``(subset, ...)`` are ignored, so both conversions of one method, or a method on all pairs and on a
+    subset, share a colour and differ by line style. A label that is then
     exactly a family keyword (e.g. ``"elastic"``, ``"LB"``) gets the family's main shade; other
     labels of the family one of its shades chosen by a hash of the label.
     """
-    tokens = [t for t in _tokens(label) if t not in _CONVERSION_TOKENS]
+    tokens = [t for t in _tokens(_SUBSET.sub("", str(label))) if t not in _CONVERSION_TOKENS]
     key = " ".join(tokens)
     for keywords, palette in _FAMILIES:
         if any(t in keywords for t in tokens):
@@ -70,14 +72,16 @@ def method_styles(labels) -> dict[str, dict]:
     """Line style keywords (``color``, ``linestyle``) for each label of one figure.
 
     The colour is :func:`method_color`; labels naming an unregularized / adjoint-based conversion
-    (paper Eq. 16) are dashed. Labels whose (colour, style) is already taken in this figure get the
+    (paper Eq. 16) are dashed, and so are labels of a subset of the pairs (``NAME (subset, ...)``), which
+    never fall back to a solid line. Labels whose (colour, style) is already taken in this figure get the
     next free line style, so every line stays distinguishable.
     """
     styles, used = {}, set()
     for label in labels:
         color = method_color(label)
-        dashed = any(t in _DASHED_TOKENS for t in _tokens(label))
-        preferred = ["--", "-", ":", "-."] if dashed else list(_LINESTYLES)
+        subset = bool(_SUBSET.search(str(label)))
+        dashed = subset or any(t in _DASHED_TOKENS for t in _tokens(label))
+        preferred = ["--", ":", "-."] if subset else ["--", "-", ":", "-."] if dashed else list(_LINESTYLES)
         linestyle = next((ls for ls in preferred if (color, ls) not in used), preferred[0])
         used.add((color, linestyle))
         styles[label] = {"color": color, "linestyle": linestyle}
