@@ -31,6 +31,9 @@ def test_claims_and_check_cover_both_sets(runs, tmp_path):
     expected = figure[(figure.method == "elastic") & figure.pair.isin(["pair00", "pair02"])].mean_error.mean()
     assert on_subset.pairs == 2 and on_subset.mean_error == pytest.approx(expected)
     assert set(table[table.rows_from == "subset"].method) == {"elastic", "lb", "lb_then_elastic"}
+    markdown = (tmp_path / "claims.md").read_text()
+    assert markdown.count("\n") == 2 + len(table) and "| lb_then_elastic | 2 (subset) | subset |" in markdown
+    assert "(no symmetry map)" in markdown  # the synthetic pairs have none: no flips claimed
     check = pd.read_csv(tmp_path / "subset_check.csv").set_index("method")
     assert set(check.index) == {"elastic", "lb"}          # lb_then_elastic is not on the figure
     assert (check.pairs_within == 2).all()                  # the same configuration recomputed: the same rows

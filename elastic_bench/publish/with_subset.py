@@ -13,6 +13,7 @@ subset, as the comparison on common pairs needs) has two curves. Writes in OUT (
   :func:`elastic_bench.publish.pair_success.pair_success`, the mean AUC and the share of very accurate pairs
   (pair median at most :data:`elastic_bench.publish.beside.VERY_ACCURATE`); the figure's methods are also
   scored on the subset's pairs from the figure's own rows;
+- ``claims.md``: the same table in Markdown, for the figure's README;
 - ``subset_check.csv``: for a method on both, how far the subset's recomputed rows are from the figure's rows
   of the same pairs (largest absolute difference of the pair mean errors, pairs within 1e-6).
 """
@@ -27,7 +28,7 @@ from pathlib import Path
 import pandas as pd
 
 from elastic_bench.app.results import judge_names, write_csv, write_figures
-from elastic_bench.core.io import PlainHelpFormatter
+from elastic_bench.core.io import PlainHelpFormatter, write_atomically
 from elastic_bench.publish.beside import VERY_ACCURATE
 from elastic_bench.publish.pair_success import pair_success
 
@@ -72,6 +73,19 @@ def claims(figure: pd.DataFrame, subset: pd.DataFrame) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
+def claims_markdown(table: pd.DataFrame) -> str:
+    """The claims table as Markdown: one row per method and pair set, percentages and four decimals."""
+    lines = ["| method | pairs | rows | median < 0.05 | mean error | mean of pair medians | AUC | median <= "
+             f"{VERY_ACCURATE} | pairs >= 0.05: flips / others |", "|---|---|---|---|---|---|---|---|---|"]
+    for row in table.itertuples():
+        failures = (f"{row.left_right_flips} / {row.other_failures}" if pd.notna(row.left_right_flips)
+                    else f"{row.failed_pairs} (no symmetry map)")
+        lines.append(f"| {row.method} | {row.pairs} ({row.set}) | {row.rows_from} | {row.share_median_below:.1%} | "
+                     f"{row.mean_error:.4f} | {row.mean_of_pair_medians:.4f} | {row.auc:.4f} | "
+                     f"{row.share_very_accurate:.1%} | {failures} |")
+    return "\n".join(lines) + "\n"
+
+
 def subset_check(figure: pd.DataFrame, subset: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for method in sorted(set(figure["method"]) & set(subset["method"])):
@@ -98,6 +112,8 @@ def with_subset(figure_dir: Path, subset_dir: Path, out_dir: Path | None = None)
     write_figures(curves, out_dir, title=f"{figure['dataset'].iloc[0]} ({judge_names(figure)} geodesics)")
     table = claims(figure, subset)
     write_csv(table, out_dir / "claims.csv")
+    markdown = claims_markdown(table)
+    write_atomically(out_dir / "claims.md", lambda fh: fh.write(markdown.encode()))
     write_csv(subset_check(figure, subset), out_dir / "subset_check.csv")
     return table
 
