@@ -11,6 +11,7 @@ from elastic_bench.app.config import build, compose_run
 from elastic_bench.app.store import RunStore
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
 from elastic_bench.evaluation.map_criteria import descriptor_residual
+from elastic_bench.evaluation.point_descriptors import wks_pair
 from elastic_bench.publish import auto_choice
 from meshes import icosphere
 
@@ -43,7 +44,7 @@ def runs(tmp_path_factory):
 
 def test_wks_of_the_same_basis_is_the_same_and_unit_norm():
     lb = LaplaceBeltramiBasis(k=30).compute(icosphere(2))
-    f1, f2 = auto_choice.wks_pair(lb, lb, n_energies=20)
+    f1, f2 = wks_pair(lb, lb, n_energies=20)
     assert f1.shape == (lb.functions.shape[0], 20) and np.array_equal(f1, f2)
     assert (lb.mass[:, None] * f1 ** 2).sum(axis=0) == pytest.approx(1.0)
     same = np.arange(len(f1))

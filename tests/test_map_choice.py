@@ -107,3 +107,17 @@ def test_bad_tables_give_one_line_errors():
         mc.normalized(t, ["good"], "zscore")
     with pytest.raises(mc.ChoiceError, match="2 weights for 1 criteria"):
         mc.choose(t, ["good"], mc.Rule((1.0, 1.0)))
+
+
+def test_choose_among_one_pairs_candidates_matches_choose():
+    raw = {"lb": {"coverage": 0.9, "descriptor_residual": 0.5, "curvature_residual": 0.6, "landmark_residual": 0.0,
+                  "dirichlet_ratio": 2.0, "area_distortion": 1.0, "conformal_distortion": 0.8},
+           "elastic": {"coverage": 0.7, "descriptor_residual": 0.4, "curvature_residual": 0.5, "landmark_residual": 0.0,
+                       "dirichlet_ratio": 3.0, "area_distortion": 1.2, "conformal_distortion": 0.9}}
+    by_coverage = mc.Rule(tuple(1.0 if c == "uncovered" else 0.0 for c in mc.CRITERIA))
+    by_curvature = mc.Rule(tuple(1.0 if c == "curvature" else 0.0 for c in mc.CRITERIA))
+    assert mc.choose_among(raw, by_coverage) == "lb"
+    assert mc.choose_among(raw, by_curvature) == "elastic"
+    assert mc.choose_among(raw, mc.Rule(tuple(1.0 if c == "landmarks" else 0.0 for c in mc.CRITERIA))) == "lb"  # tie
+    with pytest.raises(mc.ChoiceError, match="no candidates"):
+        mc.choose_among({}, by_coverage)

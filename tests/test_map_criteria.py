@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from elastic_bench.core.mesh import Mesh
-from elastic_bench.evaluation.curvature import curvature_descriptor, mean_curvature
+from elastic_bench.evaluation.point_descriptors import curvature_descriptor, mean_curvature
 from elastic_bench.evaluation.map_criteria import (CriterionError, area_distortion, conformal_distortion,
                                                     descriptor_residual, dirichlet_ratio, landmark_residual)
 from elastic_bench.evaluation.residuals import coverage

@@ -19,6 +19,8 @@ import pandas as pd
 
 NORMALIZATIONS = ("rank", "range")
 KEYS = ["dataset", "pair"]
+# The criteria of :func:`elastic_bench.evaluation.map_criteria.all_criteria`, oriented lower-is-better.
+CRITERIA = ["uncovered", "descriptor", "curvature", "landmarks", "dirichlet", "area", "conformal"]
 
 
 class ChoiceError(ValueError):
@@ -33,6 +35,24 @@ class Rule:
     def describe(self, criteria: list[str]) -> str:
         used = [f"{w:g}*{c}" for w, c in zip(self.weights, criteria) if w]
         return f"{' + '.join(used) or 'none'} ({self.normalization})"
+
+
+def oriented(raw: pd.DataFrame) -> pd.DataFrame:
+    """``raw`` (columns of ``map_criteria.RAW``) with the :data:`CRITERIA` columns added: -log(coverage),
+    the logs of the residuals and of the Dirichlet ratio, the landmark residual and the distortions."""
+    return raw.assign(uncovered=-np.log(raw["coverage"]), descriptor=np.log(raw["descriptor_residual"]),
+                      curvature=np.log(raw["curvature_residual"]), landmarks=raw["landmark_residual"],
+                      dirichlet=np.log(raw["dirichlet_ratio"]), area=raw["area_distortion"],
+                      conformal=raw["conformal_distortion"])
+
+
+def choose_among(raw: dict[str, dict], rule: Rule) -> str:
+    """The candidate (name -> ``map_criteria.all_criteria`` values) that ``rule`` picks on one pair, the
+    earlier one on ties."""
+    if not raw:
+        raise ChoiceError("no candidates to choose among")
+    table = oriented(pd.DataFrame([{"dataset": "", "pair": "", "candidate": n, "error": np.nan, **v} for n, v in raw.items()]))
+    return str(choose(table, CRITERIA, rule, list(raw))["candidate"].iloc[0])
 
 
 def check_table(table: pd.DataFrame, criteria: list[str]) -> None:

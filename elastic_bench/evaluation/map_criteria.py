@@ -3,7 +3,9 @@ pair whatever basis produced it, for choosing among them (:mod:`elastic_bench.ev
 Each is unitless and comparable across pairs of unit-area shapes; lower is better for all but coverage.
 
 - **Coverage** (:func:`elastic_bench.evaluation.residuals.coverage`): share of the target's area hit.
-- **Descriptor residual**: how far the map moves a point descriptor (e.g. WKS), relative to random pairs.
+- **Descriptor residuals** of WKS and of the smoothed mean curvature
+  (:mod:`elastic_bench.evaluation.point_descriptors`):
+  how far the map moves a point descriptor, relative to random pairs.
 - **Dirichlet ratio**: Dirichlet energy of the target's coordinates pulled back, X2[T], under the source's
   cotan stiffness, over that of the source's own coordinates (1 for the identity; noise raises it, a
   collapse lowers it, so read it beside coverage).
@@ -21,6 +23,7 @@ import numpy as np
 
 from elastic_bench.core.mesh import Mesh
 from elastic_bench.core.operators import mesh_operators
+from elastic_bench.evaluation.residuals import coverage
 
 
 class CriterionError(ValueError):
@@ -109,3 +112,23 @@ def area_distortion(source: Mesh, target: Mesh, p2p: np.ndarray, cap: float = 5.
 def conformal_distortion(source: Mesh, target: Mesh, p2p: np.ndarray, cap: float = 5.0) -> float:
     """Source-area-weighted mean log MIPS energy of the induced affine maps (0: angles preserved)."""
     return float(np.average(_face_distortions(source, target, p2p, cap)[1], weights=source.face_areas))
+
+
+RAW = ("coverage", "descriptor_residual", "curvature_residual", "landmark_residual", "dirichlet_ratio",
+       "area_distortion", "conformal_distortion")
+
+
+def all_criteria(source: Mesh, target: Mesh, p2p: np.ndarray, wks: tuple[np.ndarray, np.ndarray],
+                 curvature: tuple[np.ndarray, np.ndarray], landmarks: np.ndarray | None = None) -> dict:
+    """Every criterion above of one vertex map (keys :data:`RAW`); ``landmark_residual`` is 0 without
+    landmarks (then it cannot tell candidates apart)."""
+    mass = source.mass("voronoi")
+    return {
+        "coverage": coverage(p2p, target.mass("voronoi")),
+        "descriptor_residual": descriptor_residual(*wks, p2p, mass),
+        "curvature_residual": descriptor_residual(*curvature, p2p, mass),
+        "landmark_residual": 0.0 if landmarks is None else landmark_residual(target, p2p, landmarks),
+        "dirichlet_ratio": dirichlet_ratio(source, target, p2p),
+        "area_distortion": area_distortion(source, target, p2p),
+        "conformal_distortion": conformal_distortion(source, target, p2p),
+    }

@@ -29,62 +29,17 @@ from elastic_bench.bases.cache import BasisCache
 from elastic_bench.core.io import PlainHelpFormatter, write_atomically
 from elastic_bench.evaluation import map_choice as mc
 from elastic_bench.evaluation import map_criteria as crit
-from elastic_bench.evaluation.curvature import curvature_descriptor
-from elastic_bench.evaluation.residuals import coverage
+from elastic_bench.evaluation.point_descriptors import curvature_descriptor, wks_pair
 
-CRITERIA = ["uncovered", "descriptor", "curvature", "landmarks", "dirichlet", "area", "conformal"]  # each: lower is better
+CRITERIA = mc.CRITERIA
+RAW = crit.RAW
 ORDER = ["lb", "elastic", "hybrid"]  # ties go to the earlier candidate
 BETTER_TARGET, ORACLE_TARGET = 1.05, 1.10
-N_ENERGIES = 100
 VERSION = 2  # of the criteria's definitions: criteria.csv rows of another version are scored again
 
 
 class AutoChoiceError(ValueError):
     """A run folder or option this publication cannot use."""
-
-
-def wks_pair(lb1, lb2, n_energies: int = N_ENERGIES) -> tuple[np.ndarray, np.ndarray]:
-    """WKS of both shapes (Aubry et al. 2011, pyFM's ``WKS``) on one energy list from both spectra (so that
-    column i means the same energy on both), each column scaled to unit mass-weighted norm on its shape."""
-    from pyFM.signatures import WKS
-
-    spectra = [np.sort(np.abs(b.eigenvalues)) for b in (lb1, lb2)]
-    low = np.log(max(s[1] for s in spectra))
-    high = np.log(min(s[-1] for s in spectra))
-    sigma = 7 * (high - low) / n_energies  # the automatic scale of Aubry et al., as pyFM's auto_WKS
-    energies = np.linspace(low + 2 * sigma, high - 2 * sigma, n_energies)
-    out = []
-    for basis in (lb1, lb2):
-        order = np.argsort(np.abs(basis.eigenvalues))
-        f = WKS(np.abs(basis.eigenvalues)[order], basis.functions[:, 0, order], energies, sigma, scaled=True)
-        out.append(f / np.sqrt((basis.mass[:, None] * f ** 2).sum(axis=0)))
-    return out[0], out[1]
-
-
-RAW = ("coverage", "descriptor_residual", "curvature_residual", "landmark_residual", "dirichlet_ratio", "area_distortion", "conformal_distortion")
-
-
-def raw_criteria(pair, p2p: np.ndarray, wks: tuple[np.ndarray, np.ndarray], curvature: tuple[np.ndarray, np.ndarray]) -> dict:
-    """Every criterion of one vertex map, unoriented (coverage: higher is better)."""
-    source, target = pair.source, pair.target
-    return {
-        "coverage": coverage(p2p, target.mass("voronoi")),
-        "descriptor_residual": crit.descriptor_residual(*wks, p2p, source.mass("voronoi")),
-        "curvature_residual": crit.descriptor_residual(*curvature, p2p, source.mass("voronoi")),
-        # 0 for every candidate of a pair without landmarks: the criterion then cannot tell them apart
-        "landmark_residual": 0.0 if pair.landmarks is None else crit.landmark_residual(target, p2p, pair.landmarks),
-        "dirichlet_ratio": crit.dirichlet_ratio(source, target, p2p),
-        "area_distortion": crit.area_distortion(source, target, p2p),
-        "conformal_distortion": crit.conformal_distortion(source, target, p2p),
-    }
-
-
-def oriented(raw: pd.DataFrame) -> pd.DataFrame:
-    """The choice's criteria from the raw ones, each lower-is-better (logs of the ratios)."""
-    return raw.assign(uncovered=-np.log(raw["coverage"]), descriptor=np.log(raw["descriptor_residual"]),
-                      curvature=np.log(raw["curvature_residual"]), landmarks=raw["landmark_residual"],
-                      dirichlet=np.log(raw["dirichlet_ratio"]), area=raw["area_distortion"],
-                      conformal=raw["conformal_distortion"])
 
 
 def _lb_builder(cfg):
@@ -94,7 +49,8 @@ def _lb_builder(cfg):
     raise AutoChoiceError("run configuration has no LB basis (bases.*: LaplaceBeltramiBasis) for the WKS descriptors")
 
 
-def folder_rows(name: str, folder: Path, score: str, exclude: set[str], known: pd.DataFrame) -> pd.DataFrame:
+def folder_rows(name: str, folder: Path, score: str, exclude: set[str], known: pd.DataFrame,
+                only: list[str] | None = None) -> pd.DataFrame:
     """One row per (pair, candidate) of a run folder with every candidate stored: error, raw criteria."""
     config = folder / "config_resolved.yaml"
     if not config.is_file():
@@ -105,6 +61,11 @@ def folder_rows(name: str, folder: Path, score: str, exclude: set[str], known: p
     if score not in rows.columns:
         raise AutoChoiceError(f"{folder}: stored rows have no score column {score!r}")
     rows = rows[~rows["method"].isin(exclude)]
+    if only:
+        missing = sorted(set(only) - set(rows["method"]))
+        if missing:
+            raise AutoChoiceError(f"{folder}: no stored maps of candidates {missing}")
+        rows = rows[rows["method"].isin(only)]
     methods = sorted(rows["method"].unique())
     complete = rows.groupby("pair")["method"].nunique()
     rows = rows[rows["pair"].isin(complete[complete == len(methods)].index)]
@@ -127,7 +88,8 @@ def folder_rows(name: str, folder: Path, score: str, exclude: set[str], known: p
             if digests.get(r.method) == r.digest:
                 values = {k: getattr(raws[r.method], k) for k in RAW}
             else:
-                values = raw_criteria(pair, store.load(r.method, pair_name)["p2p"], wks, curvature)
+                values = crit.all_criteria(pair.source, pair.target, store.load(r.method, pair_name)["p2p"], wks,
+                                           curvature, pair.landmarks)
             out.append({"dataset": name, "pair": pair_name, "candidate": r.method, "error": float(group.loc[r.Index, score]), "score": score, "digest": r.digest,
                         "version": VERSION, **values})
         print(f"{name}: {pair_name}: {len(group)} candidates scored", flush=True)
@@ -173,17 +135,22 @@ def _verdict(row) -> str:
             f"{row.oracle_mean:.4f} | {row.ratio_to_better:.3f} ({better}) | {row.ratio_to_oracle:.3f} ({oracle}) | {row.choices} |")
 
 
-def write_readme(out: Path, held: pd.DataFrame, final: tuple, criteria: list[str], command: str, pairs: dict) -> None:
+def write_readme(out: Path, held: pd.DataFrame, final: tuple, criteria: list[str], command: str, pairs: dict,
+                 levels) -> None:
     rule, value = final
     lines = [
         "# The automatic per-pair choice, leave-one-dataset-out (issue 33, part 2)", "",
         "A ground-truth-free choice among each pair's stored candidate maps: every candidate is scored by the same "
-        "basis-neutral criteria of its final vertex map (`elastic_bench/evaluation/map_criteria.py`: uncovered "
-        "target area -log(coverage), WKS descriptor residual (log), Dirichlet ratio of the pulled-back target "
-        "coordinates (log), area and conformal distortion of the induced piecewise-linear map), each normalized "
-        "within the pair (rank or range), and the lowest weighted sum wins. The weights (levels 0, 1, 3 per "
-        "criterion, both normalizations) are chosen on the other datasets to minimize the mean over datasets of "
-        "(chosen mean / oracle mean), then applied to the held-out dataset.", "",
+        "basis-neutral criteria of its final vertex map (`elastic_bench/evaluation/map_criteria.py`): `uncovered` "
+        "= -log(coverage of the target's area), `descriptor` = log(WKS residual), `curvature` = log(residual of "
+        "the heat-smoothed mean curvature), `landmarks` = mean distance of the mapped landmarks to theirs (where "
+        "a dataset ships landmarks, an input of the methods; else 0), `dirichlet` = log(Dirichlet energy of the "
+        "pulled-back target coordinates / the source's own), `area` and `conformal` = mean |log area ratio| and "
+        "log MIPS energy of the induced piecewise-linear map. Each is normalized within the pair (rank, or range "
+        "to [0, 1]) and the lowest weighted sum wins. The weights (levels "
+        f"{', '.join(f'{v:g}' for v in levels)} per criterion, both normalizations) are chosen on the other "
+        "datasets to minimize the mean over datasets of (chosen mean / oracle mean), then applied unchanged to "
+        "the held-out dataset, whose errors never enter its rule.", "",
         f"Command: `{command}`", "",
         "| held-out dataset | pairs | rule (fitted on the others) | chosen | LB | elastic | oracle | chosen / better of LB, elastic (target <= 1.05) | chosen / oracle (target <= 1.10) | choices |",
         "|---|---|---|---|---|---|---|---|---|---|",
@@ -210,6 +177,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, required=True, help="publication folder")
     parser.add_argument("--score", action="append", default=[], help="NAME=COLUMN: a dataset's own score (default mean_error)")
     parser.add_argument("--exclude", action="append", default=["start"], help="methods that are not candidates (default: start)")
+    parser.add_argument("--candidates", nargs="+", help="only these methods (default: every stored one)")
     parser.add_argument("--levels", type=float, nargs="+", default=[0.0, 1.0, 3.0], help="weight levels of the grid (default 0 1 3)")
     parser.add_argument("--current", type=Path, help="rule_vs_oracle.csv of hybrid_all: the current rule's mean beside")
     args = parser.parse_args(argv)
@@ -235,10 +203,10 @@ def run(args, command: str) -> int:
         known = pd.DataFrame()
     elif not known.empty:
         known = known[known["version"] == VERSION]
-    raw = pd.concat([folder_rows(name, folder, scores.get(name, "mean_error"), set(args.exclude), known)
+    raw = pd.concat([folder_rows(name, folder, scores.get(name, "mean_error"), set(args.exclude), known, args.candidates)
                      for name, folder in runs.items()], ignore_index=True)
     write_atomically(cache_file, lambda fh: raw.to_csv(fh, index=False))
-    table = oriented(raw)
+    table = mc.oriented(raw)
     order = [*ORDER, *sorted(set(table["candidate"]) - set(ORDER))]
     grid = mc.weight_grid(len(CRITERIA), tuple(args.levels))
     lodo = mc.leave_one_dataset_out(table, CRITERIA, grid, order)
@@ -252,7 +220,7 @@ def run(args, command: str) -> int:
     write_atomically(args.out / "choices.csv", lambda fh: choices.to_csv(fh, index=False))
     final = mc.fit_rule(table, CRITERIA, grid, order)
     pairs = {d: sorted(g["pair"].unique()) for d, g in table.groupby("dataset", sort=False)}
-    write_readme(args.out, held, final, CRITERIA, command, pairs)
+    write_readme(args.out, held, final, CRITERIA, command, pairs, args.levels)
     record = provenance(started, cpu_started, command, sorted(table["pair"].unique()))
     record["runs"] = {name: str(folder) for name, folder in runs.items()}
     record["final_rule"] = {"weights": dict(zip(CRITERIA, final[0].weights)), "normalization": final[0].normalization}
