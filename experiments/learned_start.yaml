@@ -17,6 +17,7 @@ defaults:
   - override /method: none
 
 name: learned_start
+init: {k: 30}   # the learned start at the size the weights were trained with
 refiner: {k_min: 20, k_max: 150}
 methods:
   learned_zoomout:

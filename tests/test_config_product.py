@@ -36,6 +36,8 @@ KNOWN_INCOMPATIBILITIES = [
     # an initializer's k above a later stage's fixed k_max (init=wks_orientation's k = 50 before the LB ZoomOut
     # to 20 of lb_then_elastic / lb_then_hybrid), refused before any work
     r"runs from k_min = \d+ \(the previous stage's final k, where it starts\) to k_max = \d+; it needs 1 <= k_min <= k_max",
+    r"LearnedFeatureInit runs in lb or elastic bases only",  # learned features need a scalar LB or elastic basis
+    r"init=learned_features needs PyTorch, an optional extra",  # where the learned extra is not installed
 ]
 
 

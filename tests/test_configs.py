@@ -9,6 +9,7 @@ from omegaconf import OmegaConf
 from elastic_bench.app.config import ConfigError, build, build_bases, used_bases
 from elastic_bench.app.config import build_methods
 from elastic_bench.core.paths import conf_dir, experiments_dir
+from tests.extras import missing_extra, skip_without_extra
 from tests.test_datasets import folder_root, shrec_root  # noqa: F401  (fixtures)
 
 CONF = conf_dir()
@@ -33,6 +34,7 @@ def compose_with(overrides):
 
 @pytest.mark.parametrize("group, option", [(g, o) for g in GROUPS for o in options(g)])
 def test_every_config_composes_and_instantiates(group, option, request):
+    skip_without_extra(group, option)
     if group == "basis" and option == "hybrid":  # built from bases.lb and bases.elastic, so mounted at its own key
         cfg = compose_with(["method=hybrid"])
         builder = build_bases(cfg, build_methods(cfg))["hybrid"]
@@ -75,6 +77,8 @@ def test_experiments_compose_and_build(shared_data):
     experiments = sorted(p.stem for p in experiments_dir().glob("*.yaml"))
     assert experiments, "no experiment configs"
     for name in experiments:
+        if missing_extra("experiments", name):  # e.g. learned_start without torch (CI installs every extra)
+            continue
         cfg = compose_with([f"experiments={name}"])
         assert cfg.name != "default", f"experiment {name} must set its own output name"
         build(cfg, "dataset")

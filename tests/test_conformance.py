@@ -23,6 +23,7 @@ from elastic_bench.app.store import RunStore
 from elastic_bench.core.correspondence import Correspondence
 from elastic_bench.core.paths import conf_dir
 from elastic_bench.datasets.synthetic import SyntheticDataset
+from tests.extras import skip_without_extra
 from tests.test_datasets import write_lines, write_off
 
 CONF = conf_dir()
@@ -37,12 +38,6 @@ TINY = {
 }
 # Initializers that read a file the tiny dataset provides (written by tiny_root).
 TINY_INIT = {"learned_features": ["init.weights=${dataset.root}/diffusionnet.pth", "init.k_eig=40"]}
-NEEDS_TORCH = {("init", "learned_features")}  # skipped, with the reason, where the learned extra is missing
-
-
-def skip_without_torch(group: str, option: str) -> None:
-    if (group, option) in NEEDS_TORCH:
-        pytest.importorskip("torch", reason="init=learned_features needs the learned extra (torch)")
 
 
 def options(group: str) -> list[str]:
@@ -109,7 +104,7 @@ def small(cfg_overrides: list[str]) -> list[str]:
 
 @pytest.mark.parametrize("group, option", CASES, ids=[f"{g}={o}" for g, o in CASES])
 def test_every_option_runs_end_to_end(group, option, tiny_root, tmp_path):
-    skip_without_torch(group, option)
+    skip_without_extra(group, option)  # e.g. init=learned_features without torch (CI installs every extra)
     overrides = [f"dataset=folder", f"dataset.root={tiny_root}", *SMALL, *option_overrides(group, option)]
     overrides += [o for o in small(overrides) if not any(o.split("=")[0] == x.split("=")[0] for x in overrides)]
     if group == "geodesics":
@@ -147,7 +142,7 @@ def test_every_component_rejects_a_bad_input_with_a_user_error(group, option, ti
     """Basis builders given a mesh too small for their k; every method (through its stages' pipeline)
     given bases of other meshes than the pair's; every refiner given a start that points past the target;
     the judge asked for a vertex the mesh lacks."""
-    skip_without_torch(group, option)
+    skip_without_extra(group, option)  # e.g. init=learned_features without torch (CI installs every extra)
     from elastic_bench.datasets.folder import FolderDataset
     from elastic_bench.methods.pipeline import run_method
     from tests.meshes import icosphere

@@ -9,6 +9,7 @@ from elastic_bench import contracts as c
 from elastic_bench.app.config import build, build_bases
 from elastic_bench.app.config import build_methods
 from elastic_bench.core.paths import conf_dir, experiments_dir
+from tests.extras import skip_without_extra
 
 CONF = conf_dir()
 
@@ -64,6 +65,7 @@ def check_components(cfg, tiny_bases) -> int:
 @pytest.mark.parametrize("group, option", [(g, o) for g in ("basis", "init", "refiner", "geodesics", "method")
                                            for o in options(g)])
 def test_every_group_option_satisfies_its_protocol(group, option, tiny_bases):
+    skip_without_extra(group, option)
     if group == "basis":  # the hybrid basis is built from bases.lb and bases.elastic: at its own key
         name = "hybrid" if option == "hybrid" else "lb"
         cfg = compose_with([f"basis@bases.{name}={option}", "method=hybrid" if option == "hybrid" else "method=lb"])
@@ -86,6 +88,7 @@ def test_every_group_option_satisfies_its_protocol(group, option, tiny_bases):
 
 @pytest.mark.parametrize("experiment", sorted(p.stem for p in experiments_dir().glob("*.yaml")))
 def test_every_experiment_builds_components_that_satisfy_their_protocols(experiment, tiny_bases):
+    skip_without_extra("experiments", experiment)
     assert check_components(compose_with([f"experiments={experiment}"]), tiny_bases) >= 3
 
 

@@ -6,7 +6,7 @@
 _target_: elastic_bench.methods.init.learned_features.LearnedFeatureInit
 weights: ${data_root}/../models/diffusionnet/faust_hks.pth   # a DiffusionNet state dict (.pth), checked before any work
 descriptor: auto         # network input: hks (16 channels), xyz (3) or auto (from the weights' input width)
-k: 30                    # size of the functional map (30 in training)
+k: 20                    # size of the functional map (30 in training, as experiments/learned_start; 20 fits lb_then_elastic)
 k_eig: 128               # LB eigenpairs the network diffuses in (128 in training)
 w_lap: 1.0e-3            # Laplacian-commutativity weight (1e-3 in training)
 regularized: true        # vertex map by Eq. 13 (else Eq. 16)

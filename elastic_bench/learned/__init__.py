@@ -3,7 +3,7 @@ state dicts (Sharp, Attaiki, Crane, Ovsjanikov, *DiffusionNet: Discretization Ag
 Surfaces*, ToG 2022), written from the paper.
 
 PyTorch is an optional extra (``pip install -e ".[learned]"``). :mod:`operators` and :mod:`features` are
-numpy only; :mod:`weights` and :mod:`diffusionnet` import torch, and only the initializer
-``init=learned_features`` (``elastic_bench/methods/init/learned_features.py``) imports them, lazily.
-Nothing else of the package imports this package's torch modules.
+numpy only; :mod:`weights` and :mod:`diffusionnet` import torch inside their functions (every module imports
+without it), and only the initializer ``init=learned_features`` (``elastic_bench/methods/init/learned_features.py``)
+calls them. Nothing else of the package touches torch.
 """

@@ -10,13 +10,14 @@ to the width W, then blocks of
   added to the block's input (residual);
 
 and a last linear layer to C_out. Dropout is a training device and has no place in this forward pass.
+
+PyTorch (the ``learned`` extra) is imported by the functions, not by the module, so that the package imports
+without it.
 """
 
 from __future__ import annotations
 
 import numpy as np
-import torch
-import torch.nn.functional as F
 
 from elastic_bench.learned.features import ShapeInputs
 from elastic_bench.learned.weights import Block, Weights
@@ -24,7 +25,9 @@ from elastic_bench.learned.weights import Block, Weights
 MIN_TIME = 1e-8
 
 
-def _sparse(matrix) -> torch.Tensor:
+def _sparse(matrix) -> "torch.Tensor":
+    import torch
+
     coo = matrix.tocoo()
     indices = torch.from_numpy(np.vstack([coo.row, coo.col]).astype(np.int64))
     return torch.sparse_coo_tensor(indices, torch.from_numpy(coo.data.astype(np.float32)), coo.shape, check_invariants=False).coalesce()
@@ -34,6 +37,8 @@ class Operators:
     """One shape's operators as float32 torch tensors."""
 
     def __init__(self, shape: ShapeInputs):
+        import torch
+
         self.mass = torch.from_numpy(shape.mass.astype(np.float32))
         self.eigenvalues = torch.from_numpy(shape.eigenvalues.astype(np.float32))
         self.eigenvectors = torch.from_numpy(shape.eigenvectors.astype(np.float32))
@@ -41,13 +46,17 @@ class Operators:
         self.grad_y = _sparse(shape.gradient.imag)
 
 
-def diffuse(x: torch.Tensor, times: torch.Tensor, ops: Operators) -> torch.Tensor:
+def diffuse(x: "torch.Tensor", times: "torch.Tensor", ops: Operators) -> "torch.Tensor":
+    import torch
+
     coefficients = ops.eigenvectors.T @ (x * ops.mass[:, None])
     decay = torch.exp(-ops.eigenvalues[:, None] * torch.clamp(times, min=MIN_TIME)[None, :])
     return ops.eigenvectors @ (decay * coefficients)
 
 
-def gradient_features(x: torch.Tensor, block: Block, ops: Operators) -> torch.Tensor:
+def gradient_features(x: "torch.Tensor", block: Block, ops: Operators) -> "torch.Tensor":
+    import torch
+
     bx, by = torch.sparse.mm(ops.grad_x, x), torch.sparse.mm(ops.grad_y, x)
     # w = (A_re + i A_im)(bx + i by), channel mixing on the right as in a linear layer.
     wx = bx @ block.a_re.T - by @ block.a_im.T
@@ -55,7 +64,9 @@ def gradient_features(x: torch.Tensor, block: Block, ops: Operators) -> torch.Te
     return torch.tanh(bx * wx + by * wy)
 
 
-def mlp(x: torch.Tensor, layers: list) -> torch.Tensor:
+def mlp(x: "torch.Tensor", layers: list) -> "torch.Tensor":
+    import torch.nn.functional as F
+
     for index, (weight, bias) in enumerate(layers):
         x = F.linear(x, weight, bias)
         if index < len(layers) - 1:
@@ -63,8 +74,11 @@ def mlp(x: torch.Tensor, layers: list) -> torch.Tensor:
     return x
 
 
-def forward(weights: Weights, descriptor: np.ndarray, ops: Operators) -> torch.Tensor:
+def forward(weights: Weights, descriptor: np.ndarray, ops: Operators) -> "torch.Tensor":
     """(n, C_out) features of one shape from its (n, C_in) descriptor."""
+    import torch
+    import torch.nn.functional as F
+
     if descriptor.shape[1] != weights.c_in:
         raise ValueError(f"{weights.source}: the network reads {weights.c_in} input channels, the descriptor has "
                          f"{descriptor.shape[1]}")
@@ -77,5 +91,7 @@ def forward(weights: Weights, descriptor: np.ndarray, ops: Operators) -> torch.T
 
 def features(weights: Weights, shape: ShapeInputs) -> np.ndarray:
     """(n, C_out) float64 features of ``shape`` (no gradients are recorded)."""
+    import torch
+
     with torch.no_grad():
         return forward(weights, shape.descriptor, Operators(shape)).numpy().astype(np.float64)

@@ -1,7 +1,8 @@
 """Learned descriptors as a start: DiffusionNet features of both shapes (``elastic_bench/learned/``, shared
 pretrained weights), their coefficients in the stage's basis, and the k x k functional map of least
-squares with the Laplacian-commutativity term, the one the weights were trained with (Sharp et al. 2022,
-Sec. 5.4: ``lambda = 1e-3``, k = 30, unit-area shapes).
+squares with the Laplacian-commutativity term, the one the weights were trained with (``lambda = 1e-3`` at
+k = 30 on unit-area shapes, in the authors' functional-correspondence experiment; our default k is 20, the size
+the other initializers give and the LB stage of ``lb_then_elastic`` grows to).
 
 PyTorch is imported only when this initializer is built; without it (or with a weights file that is not
 a DiffusionNet state dict, or whose input width does not fit the descriptor) the run stops before any
@@ -96,7 +97,7 @@ class LearnedFeatureInit:
 
     weights: str = ""
     descriptor: str = "auto"
-    k: int = 30
+    k: int = 20
     k_eig: int = 128
     w_lap: float = 1e-3
     regularized: bool = True
