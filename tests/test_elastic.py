@@ -165,7 +165,7 @@ def test_bases_benchmark_runs_on_the_small_mesh(capsys):
 
     assert bases.main(["--sizes", "1k", "--k", "6"]) == 0
     table = capsys.readouterr().out
-    assert "assembly_s" in table and re.search(r"\n +1k +(superlu|cholmod) +1026 ", table)  # one row per back-end
+    assert "assembly_s" in table and re.search(r"\n +1k +(superlu|cholmod) +arpack +1026 ", table)  # one row per back-end
 
 
 def test_rigid_modes_are_told_by_the_gap_when_round_off_spreads_them():

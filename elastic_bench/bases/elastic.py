@@ -88,14 +88,17 @@ class ElasticBasis:
                 "compute the basis per component"
             )
 
-    def compute(self, mesh: Mesh) -> Basis:
+    def compute(self, mesh: Mesh, solver: str = "arpack") -> Basis:
+        """The basis of ``mesh``; ``solver`` is :func:`elastic_bench.bases.eigen.smallest_eigenpairs`' (not a parameter
+        of the builder: every cached and committed basis is ARPACK's; ``bench bases --solvers`` compares them)."""
         self._check(mesh)
         mass = mesh.mass(self.mass)
         hessian = shell_hessian(mesh.vertices, mesh.faces, self.bending_weight, self.mu, self.lam)
         area = mesh.total_area
         tol = self.zero_mode_tol / area
         try:
-            values, vectors = smallest_eigenpairs(hessian, np.tile(mass, 3), self.k + RIGID_MOTIONS, self.shift / area)
+            values, vectors = smallest_eigenpairs(hessian, np.tile(mass, 3), self.k + RIGID_MOTIONS, self.shift / area,
+                                                  solver=solver)
         except ArpackNoConvergence as exc:  # a large near-zero cluster (a degenerate kernel) can stall ARPACK
             converged = np.sort(np.asarray(exc.eigenvalues).real)
             if converged.size > RIGID_MOTIONS and np.count_nonzero(np.abs(converged) <= tol) > RIGID_MOTIONS:

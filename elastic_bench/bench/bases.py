@@ -1,4 +1,4 @@
-"""Time the bases: ``python -m elastic_bench.bench bases [--sizes 1k 5k [15k]] [--k 150] [--repeat 1]``.
+"""Time the bases: ``python -m elastic_bench.bench bases [--sizes 1k 5k [15k]] [--k 150] [--repeat 1] [--solvers arpack lanczos]``.
 
 Per mesh (unit area): shell Hessian assembly, elastic eigensolve and whole elastic basis (k modes), a bare
 ``scipy.sparse.linalg.eigsh(H, k + 6, M=Mbar, sigma=shift, which='LM')`` on the same assembled matrix and the
@@ -8,6 +8,14 @@ every installed sparse factorization, :mod:`elastic_bench.core.sparse_factor`) e
 the same run, the bare eigsh (the same for all) only in the first. Peak memory is the rise of the process's
 resident set (Linux VmHWM, reset before the step) over its size before that step. Times are wall seconds, best of
 ``--repeat`` runs (assembly and cache hit: at least 5); the machine is shared, so the load average is printed too.
+
+With several ``--solvers`` (:data:`elastic_bench.bases.eigen.SOLVERS`; the first is the reference) each mesh and
+back-end gets one row per solver in the same run (eigensolve and whole elastic basis; the bare eigsh, LB and cache
+hit only in the reference's row), with the largest relative difference of the eigenvalues from the reference's
+(``eig_rel_diff``, non-rigid modes) and of the basis functions (``fn_diff``, largest absolute difference over the
+largest magnitude). ``--zoomout-pair SOURCE TARGET`` (FAUST 5k names) then runs elastic ZoomOut 20 -> k on that pair
+in each solver's bases, from the same start (the ground truth through a 20 x 20 LB functional map), and prints the
+share of vertices where the final map equals the reference solver's, and each map's error.
 """
 
 from __future__ import annotations
@@ -27,7 +35,7 @@ from threadpoolctl import threadpool_limits
 
 from elastic_bench.bases.cache import BasisCache
 from elastic_bench.bases.elastic import RIGID_MOTIONS, ElasticBasis
-from elastic_bench.bases.eigen import smallest_eigenpairs
+from elastic_bench.bases.eigen import SOLVERS, smallest_eigenpairs
 from elastic_bench.bases.laplace import LaplaceBeltramiBasis
 from elastic_bench.bases.shell import shell_hessian
 from elastic_bench.core.mesh import Mesh, load_mesh
@@ -98,13 +106,16 @@ class _Precomputed:
         return self.basis
 
 
-def bench_mesh(mesh: Mesh, k: int, repeat: int, backend: str | None = None, bare: bool = True) -> dict:
-    """One row; ``backend`` factorizes every eigensolve (None: the default), ``bare=False`` skips the bare eigsh."""
+def bench_mesh(mesh: Mesh, k: int, repeat: int, backend: str | None = None, bare: bool = True,
+               solver: str = "arpack", reference: dict | None = None) -> dict:
+    """One row; ``backend`` factorizes every eigensolve (None: the default), ``bare=False`` skips the bare eigsh;
+    ``reference`` (the row of another solver): this row's eigenvalues and functions are compared with it, and the
+    bare eigsh, LB and cache hit are left out."""
     previous = os.environ.get(ENV_VAR)
     if backend:
         os.environ[ENV_VAR] = backend
     try:
-        return _bench_mesh(mesh, k, repeat, bare)
+        return _bench_mesh(mesh, k, repeat, bare and reference is None, solver, reference)
     finally:
         if previous is None:
             os.environ.pop(ENV_VAR, None)
@@ -112,7 +123,7 @@ def bench_mesh(mesh: Mesh, k: int, repeat: int, backend: str | None = None, bare
             os.environ[ENV_VAR] = previous
 
 
-def _bench_mesh(mesh: Mesh, k: int, repeat: int, bare: bool) -> dict:
+def _bench_mesh(mesh: Mesh, k: int, repeat: int, bare: bool, solver: str = "arpack", reference: dict | None = None) -> dict:
     builder = ElasticBasis(k=k)
     mass = np.tile(mesh.mass(builder.mass), 3)
     shift = builder.shift / mesh.total_area
@@ -122,9 +133,18 @@ def _bench_mesh(mesh: Mesh, k: int, repeat: int, bare: bool) -> dict:
         lambda: shell_hessian(mesh.vertices, mesh.faces, builder.bending_weight), max(repeat, CHEAP_REPEAT)
     )
     row["eigensolve_s"], _, _ = _measure(
-        lambda: smallest_eigenpairs(hessian, mass, k + RIGID_MOTIONS, shift), repeat
+        lambda: smallest_eigenpairs(hessian, mass, k + RIGID_MOTIONS, shift, solver=solver), repeat
     )
-    row["elastic_s"], row["elastic_peak_mib"], basis = _measure(lambda: builder.compute(mesh), repeat)
+    row["elastic_s"], row["elastic_peak_mib"], basis = _measure(lambda: builder.compute(mesh, solver=solver), repeat)
+    row["basis"] = basis
+    if reference is not None:
+        ref = reference["basis"]
+        row["eig_rel_diff"] = float((np.abs(basis.eigenvalues - ref.eigenvalues) / np.abs(ref.eigenvalues)).max())
+        row["fn_diff"] = float(np.abs(basis.functions - ref.functions).max() / np.abs(ref.functions).max())
+        row.update(dict.fromkeys(["bare_eigsh_s", "bare_peak_mib", "ratio", "bare_1thread_s", "ratio_1thread",
+                                  "lb_s", "cache_hit_s"]))
+        return row
+    row["eig_rel_diff"] = row["fn_diff"] = None
 
     def bare_eigsh():
         return sla.eigsh(hessian, k=k + RIGID_MOTIONS, M=sp.diags(mass), sigma=shift, which="LM")
@@ -163,11 +183,50 @@ COLUMNS = [  # (name, decimals)
     ("cache_hit_s", 4),
     ("elastic_peak_mib", 0),
     ("bare_peak_mib", 0),
+    ("eig_rel_diff", 1),
+    ("fn_diff", 1),
 ]
 
 
 def _cell(name: str, value, decimals: int) -> str:
-    return "n/a".rjust(len(name)) if value is None else f"{value:>{len(name)}.{decimals}f}"
+    if value is None:
+        return "n/a".rjust(len(name))
+    if name.endswith("_diff"):
+        return f"{value:>{len(name)}.{decimals}e}"
+    return f"{value:>{len(name)}.{decimals}f}"
+
+
+def zoomout_pair(source: str, target: str, k: int, solvers, backend: str | None, root: Path) -> None:
+    """Elastic ZoomOut 20 -> k on a FAUST 5k pair in each solver's bases, from one start; prints the share of
+    vertices where the final map equals the first solver's and each map's mean error (Euclidean, unit area)."""
+    from elastic_bench.core.correspondence import Correspondence
+    from elastic_bench.core.ground_truth import GroundTruth
+    from elastic_bench.methods.refine import DirectConversion, ZoomOut
+
+    folder = root / "faust_5k" / "vtx_5k"
+    meshes = [load_mesh(folder / f"{name}.off") for name in (source, target)]
+    vts = [np.loadtxt(folder / "corres" / f"{name}.vts", dtype=np.int64) - 1 for name in (source, target)]
+    gt = GroundTruth(*vts).validate(*meshes).vertex_map(meshes[0])
+    previous = os.environ.get(ENV_VAR)
+    if backend:
+        os.environ[ENV_VAR] = backend
+    try:
+        lb = [LaplaceBeltramiBasis(k=k).compute(m) for m in meshes]
+        start = Correspondence(DirectConversion(20)(Correspondence(gt), *lb).p2p)
+        maps = {}
+        for solver in solvers:
+            bases = [ElasticBasis(k=k).compute(m, solver=solver) for m in meshes]
+            maps[solver] = ZoomOut(20, k)(start, *bases).p2p
+    finally:
+        if previous is None:
+            os.environ.pop(ENV_VAR, None)
+        else:
+            os.environ[ENV_VAR] = previous
+    first = maps[solvers[0]]
+    for solver, p2p in maps.items():
+        error = float(np.linalg.norm(meshes[1].vertices[p2p] - meshes[1].vertices[gt], axis=1).mean())
+        print(f"  zoomout {source} -> {target}, {backend or 'default'} factor, {solver}: maps equal to "
+              f"{solvers[0]}'s on {np.mean(p2p == first):.2%} of the vertices, error {error:.5f}")
 
 
 def main(argv=None) -> int:
@@ -179,6 +238,10 @@ def main(argv=None) -> int:
     parser.add_argument("--backends", nargs="+", choices=available_backends(), default=list(available_backends()),
                         help="sparse factorizations to compare, one row each (default: every installed one)")
     parser.add_argument("--no-bare", action="store_true", help="skip the bare eigsh calls (slow on 15k)")
+    parser.add_argument("--solvers", nargs="+", choices=SOLVERS, default=["arpack"],
+                        help="eigensolvers, one row each (the first is the reference the others are compared with)")
+    parser.add_argument("--zoomout-pair", nargs=2, metavar=("SOURCE", "TARGET"), default=None,
+                        help="FAUST 5k pair on which elastic ZoomOut's maps from each solver's bases are compared")
     parser.add_argument("--data-root", type=Path, default=None, help="real data (default: $ELASTIC_BENCH_DATA or ../shared/data)")
     args = parser.parse_args(argv)
     root = args.data_root or data_root()
@@ -190,12 +253,19 @@ def main(argv=None) -> int:
     print("  eigensolve = ours on the assembled H; elastic = whole ElasticBasis.compute (assembly included); "
           "bare_eigsh = eigsh(H, k+6, M=Mbar, sigma, 'LM') with default BLAS threads, bare_1thread = the same with one; "
           "ratio = elastic / bare; peak = resident-set rise (MiB, VmHWM)")
-    print(f"{'size':>5} {'factor':>7} " + " ".join(name for name, _ in COLUMNS))
+    print(f"{'size':>5} {'factor':>7} {'solver':>7} " + " ".join(name for name, _ in COLUMNS))
     for size in args.sizes:
         mesh = _mesh(size, root)
         for index, backend in enumerate(args.backends):
-            row = bench_mesh(mesh, args.k, args.repeat, backend, bare=index == 0 and not args.no_bare)
-            print(f"{size:>5} {backend:>7} " + " ".join(_cell(name, row[name], decimals) for name, decimals in COLUMNS),
-                  flush=True)
+            reference = None
+            for solver in args.solvers:
+                row = bench_mesh(mesh, args.k, args.repeat, backend, bare=index == 0 and not args.no_bare,
+                                 solver=solver, reference=reference)
+                reference = reference or row
+                print(f"{size:>5} {backend:>7} {solver:>7} "
+                      + " ".join(_cell(name, row[name], decimals) for name, decimals in COLUMNS), flush=True)
+    if args.zoomout_pair:
+        for backend in args.backends:
+            zoomout_pair(*args.zoomout_pair, args.k, args.solvers, backend, root)
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     return 0
