@@ -13,8 +13,9 @@ With ``--screened``, a second table for the same sizes (one thread for the produ
 screening product (N x (d + 1) by (d + 1) x N, output written) in numpy float32 and in torch float32, bfloat16 and
 float16, in GF/s; then per precision the screened search (backend ``screened_<precision>``, needs torch): wall
 seconds, effective GF/s (the same 2 N^2 (d + 1) flops), candidates re-evaluated in float64 per row, the share of rows
-with more than one candidate (the screen alone did not decide them), the time as a multiple of the float32 search's,
-and whether the answer equals it; and the same pipeline with a float32 product in place of the reduced one (what
+with more than one candidate (the screen alone did not decide them), the seconds inside the reduced-precision
+product and the rest (rounding, scaling, the per-row bound, collecting and re-evaluating the candidates), the time
+as a multiple of the float32 search's, and whether the answer equals it; and the same pipeline with a float32 product in place of the reduced one (what
 the search costs besides its product: the floor it would reach with an infinitely fast product). The CPU's
 matrix units (:func:`elastic_bench.core.knn.matrix_units`) and torch's CPU capability are printed first.
 """
@@ -129,8 +130,8 @@ def screened_table(sizes, precisions, threads, repeat, seed) -> None:
     print(f"\nscreened search: CPU matrix units {', '.join(units) or 'none'} (of {', '.join(knn.MATRIX_UNIT_FLAGS)}); "
           f"torch {torch.__version__}, CPU capability {capability}; {threads} search thread(s), products one thread")
     rng = np.random.default_rng(seed)
-    header = (f"{'points x dim':>14s} {'search':>22s} {'s':>7s} {'GF/s':>6s} {'product GF/s':>12s} {'cand/row':>8s} "
-              f"{'verified':>8s} {'x f32':>6s} {'equal':>5s}")
+    header = (f"{'points x dim':>14s} {'search':>22s} {'s':>7s} {'GF/s':>6s} {'product GF/s':>12s} {'in product s':>12s} "
+              f"{'rest s':>6s} {'cand/row':>8s} {'verified':>8s} {'x f32':>6s} {'equal':>5s}")
     print(header)
     print("-" * len(header))
     for n, d in sizes:
@@ -141,7 +142,7 @@ def screened_table(sizes, precisions, threads, repeat, seed) -> None:
         reference_s, reference = timed_search(queries, points, threads, knn.TILE_COLUMNS, repeat)
         size = f"{n} x {d}"
         print(f"{size:>14s} {'float32 (brute)':>22s} {reference_s:7.2f} {flops / reference_s:6.0f} "
-              f"{rates['numpy f32']:12.1f} {'':>8s} {'':>8s} {1.0:6.2f} {'':>5s}")
+              f"{rates['numpy f32']:12.1f} {'':>12s} {'':>6s} {'':>8s} {'':>8s} {1.0:6.2f} {'':>5s}")
         print(f"{size:>14s} {'(torch f32 product)':>22s} {'':>7s} {'':>6s} {rates.get('torch f32', np.nan):12.1f}")
         runs = [(f"screened {p}", p, None) for p in precisions] + [(f"{p} bound, f32 product", p, float32_product) for p in precisions[:1]]
         for label, precision, context in runs:
@@ -153,7 +154,7 @@ def screened_table(sizes, precisions, threads, repeat, seed) -> None:
                     seconds, answer, stats = timed_screened(queries, points, precision, threads, repeat)
                 rate = rates["torch f32"]
             print(f"{size:>14s} {label:>22s} {seconds:7.2f} {flops / seconds:6.1f} {rate:12.1f} "
-                  f"{stats['candidates'] / stats['rows']:8.1f} {stats['verified_rows'] / stats['rows']:8.1%} "
+                  f"{stats['product_s']:12.2f} {seconds - stats['product_s']:6.2f} {stats['candidates'] / stats['rows']:8.1f} {stats['verified_rows'] / stats['rows']:8.1%} "
                   f"{seconds / reference_s:6.2f} {str(bool(np.array_equal(answer, reference))):>5s}", flush=True)
             if not np.array_equal(answer, reference):
                 raise SystemExit(f"{n}x{d}: the screened {precision} answer differs from the float32 search's")

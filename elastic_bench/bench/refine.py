@@ -17,8 +17,8 @@ with the fraction of vertices where each baseline's final map equals ours, and e
 With several ``--backends`` (nearest-neighbour back-ends, :mod:`elastic_bench.core.knn`; the first is the reference,
 ``auto`` by default), each further one adds two rows per basis: ours and the floor with that back-end, their
 ``equal`` column the share of vertices where the final map equals the first back-end's (1.0: identical maps), and
-for a screened back-end the candidates per search row re-evaluated in float64 and the share of rows with more than
-one, over all the floor's searches.
+for a screened back-end the candidates per search row re-evaluated in float64, the share of rows with more than
+one, and the seconds inside the reduced-precision products, over all the floor's searches.
 """
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ def nearest_neighbor_floor(p2p, basis1, basis2, refiner: ZoomOut, stats: dict | 
             return nearest_neighbors(queries, points, refiner.backend)
         one = {}
         found = screened_search(queries, points, refiner.backend.partition("_")[2] or None, stats=one)
-        for key in ("rows", "candidates", "verified_rows"):
+        for key in ("rows", "candidates", "verified_rows", "product_s"):
             stats[key] = stats.get(key, 0) + one[key]
         return found
 
@@ -189,7 +189,8 @@ def main(argv=None) -> int:
             if stats:
                 notes.append(f"{kind} {backend}: {stats['candidates'] / stats['rows']:.1f} candidates per search row "
                              f"re-evaluated in float64, {stats['verified_rows'] / stats['rows']:.1%} of the rows with "
-                             f"more than one ({stats['rows'] // args.repeat_backends} rows per floor run)")
+                             f"more than one ({stats['rows'] // args.repeat_backends} rows per floor run); "
+                             f"{stats['product_s'] / args.repeat_backends:.2f} s per floor run inside the reduced-precision products")
         for name, wall, cpu_s, p2p in rows:
             print(f"{kind:8s} {name:32s} {wall:7.2f} {cpu_s:7.2f} {wall / seconds:7.2f} "
                   f"{np.mean(p2p == ours.p2p):7.1%} {error(p2p):7.4f}", flush=True)

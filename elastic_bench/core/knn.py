@@ -72,6 +72,7 @@ from __future__ import annotations
 import os
 import signal
 import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from functools import lru_cache
@@ -381,8 +382,9 @@ def _up32(values: np.ndarray) -> np.ndarray:
 def screened_search(queries, points, precision: str | None = None, n_jobs: int | None = None,
                     stats: dict | None = None) -> np.ndarray:
     """:func:`nearest_neighbors` with the reduced-precision screen (backend ``"screened_<precision>"``), filling
-    ``stats`` (if given) with the rows, the candidates re-evaluated in float64 and the rows that had more
-    than one candidate (the screen alone did not decide them)."""
+    ``stats`` (if given) with the rows, the candidates re-evaluated in float64, the rows that had more than one
+    candidate (the screen alone did not decide them) and the seconds spent in the reduced-precision products
+    (summed over worker threads)."""
     queries, points = _validated(queries, points, "screened")
     if queries.shape[0] == 0:
         return np.zeros(0, np.int64)
@@ -427,9 +429,14 @@ class _Screen:
         self.b = np.ldexp(a, 1 + e_q + f) + _U32 * (2.0 * pmax * pmax + 2.1 * qn * pmax)
         self.beyond = 2.0 * self.c * qn * pmax + self.b + 2.0 * _slack64(qn, pmax, d)  # threshold = U_i + beyond_i
 
-    def scores(self, s, e, c0, c1):
-        """float32 tensor (e - s, c1 - c0): the screen's s^_ij = ||p_j||^2 - 2 q_i.p_j (centred)."""
-        scores = (self.q_low[s:e] @ self.p_low[:, c0:c1]).float()
+    def product(self, s, e, c0, c1):
+        """The reduced-precision product t^ of a block of queries and a tile of points (a tensor in the format)."""
+        return self.q_low[s:e] @ self.p_low[:, c0:c1]
+
+    def scores(self, s, e, c0, c1, product=None):
+        """float32 tensor (e - s, c1 - c0): the screen's s^_ij = ||p_j||^2 - 2 q_i.p_j (centred), from ``product``
+        (:meth:`product`, computed here if None)."""
+        scores = (self.product(s, e, c0, c1) if product is None else product).float()
         scores.mul_(self.factor[s:e])
         return self.torch.sub(self.pn32[None, c0:c1], scores, out=scores)
 
@@ -449,8 +456,12 @@ def _screened(queries, points, workers, precision, stats=None):
         upper = np.full(e - s, np.inf)  # U_i: the least upper bound on s_ij* so far
         found_rows, found_cols, found_scores = [], [], []
         rows = np.arange(e - s)
+        product_s = 0.0
         for c0, c1 in tiles:
-            scores = screen.scores(s, e, c0, c1).numpy()  # numpy's reductions and flatnonzero: faster here than torch's
+            start = time.perf_counter()
+            product = screen.product(s, e, c0, c1)
+            product_s += time.perf_counter() - start
+            scores = screen.scores(s, e, c0, c1, product).numpy()  # numpy's reductions and flatnonzero: faster here
             arg = scores.argmin(axis=1)
             low = scores[rows, arg].astype(np.float64)
             upper = np.minimum(upper, low + 2.0 * c * qn[s:e] * pn[arg + c0] + b[s:e])
@@ -476,7 +487,7 @@ def _screened(queries, points, workers, precision, stats=None):
         if not n.all():  # cannot happen (the screen's best is always a candidate); decided exactly all the same
             missing = np.flatnonzero(n == 0) + s
             best[missing] = _brute(queries[missing], points, 1)
-        return r.size, int(np.count_nonzero(n > 1))
+        return r.size, int(np.count_nonzero(n > 1)), product_s
 
     threads = torch.get_num_threads()
     try:
@@ -489,8 +500,9 @@ def _screened(queries, points, workers, precision, stats=None):
     finally:
         torch.set_num_threads(threads)
     if stats is not None:
-        candidates, verified = np.sum(counts, axis=0)
-        stats.update(precision=precision, rows=n_q, candidates=int(candidates), verified_rows=int(verified))
+        candidates, verified, product_s = np.sum(counts, axis=0)
+        stats.update(precision=precision, rows=n_q, candidates=int(candidates), verified_rows=int(verified),
+                     product_s=float(product_s))
     return best
 
 
