@@ -124,6 +124,7 @@ def held_out_rows(table: pd.DataFrame, lodo: dict, criteria: list[str], current:
         if current is not None:
             rule_rows = current[current["dataset"] == dataset].set_index("pair")
             row["current_rule_mean"] = rule_rows["rule_value"].reindex(by.index).mean() if not rule_rows.empty else np.nan
+            row["current_rule_ratio_to_better"] = row["current_rule_mean"] / better
         out.append(row)
     return pd.DataFrame(out)
 
@@ -164,6 +165,21 @@ def write_readme(out: Path, held: pd.DataFrame, final: tuple, criteria: list[str
         f"Fitted on every dataset at once: {rule.describe(criteria)}, objective {value:.4f} (mean over datasets of chosen / oracle).", "",
         "## Pairs", "",
         *[f"- {d}: {', '.join(p)}" for d, p in pairs.items()], "",
+        "## What this does not do", "",
+        "- The criteria, and the heat times of the smoothed curvature (1e-3, 1e-2: unsmoothed, the curvature of "
+        "a vertex map's image is mostly triangulation noise), were chosen by hand while looking at the synthetic "
+        "and cut-sphere pairs, before any LODO fit; LODO chooses only the weights and the normalization.",
+        "- No round-trip (bijectivity) term: it needs the two directions of each candidate's final functional map, "
+        "which the run store does not keep; the current rule (coverage + round trip, `hybrid_auto`) is shown "
+        "beside (`current_rule_mean` in lodo.csv, from `results/hybrid_all/rule_vs_oracle.csv`, its candidates "
+        "LB, elastic and hybrid only).",
+        "- No elastic (membrane + bending) energy of the induced deformation: the project's shell code gives the "
+        "Hessian at the identity only, which is not the energy of a deformation this far from it; the area and "
+        "conformal distortions are the two invariants (det and trace of the metric distortion) that the membrane "
+        "energy is made of.",
+        "- A fixed subset of pairs per dataset (hybrid_all's 32 pairs, tosca_noniso_dev's finished pairs): a "
+        "dataset of one to three pairs decides little, and the grid holds many rules that are equal on the "
+        "training pairs (the simplest is kept).", "",
         "Files: `lodo.csv` (one row per held-out dataset), `choices.csv` (every pair: its choice, the oracle and each "
         "candidate's error), `criteria.csv` (every candidate map's raw criteria), `provenance.json`.",
     ]
