@@ -69,9 +69,23 @@ def test_the_publication_chooses_the_good_map_on_each_held_out_dataset(runs, tmp
     readme = (out / "README.md").read_text()
     assert "| one | 2 |" in readme and "| two | 2 |" in readme
     assert (out / "provenance.json").is_file()
+    # the current rule's published choices are scored with this table's errors
+    pd.DataFrame({"dataset": "one", "pair": ["pair00", "pair01"], "rule": ["lb", "hybrid"]}).to_csv(tmp_path / "rule.csv", index=False)
+    assert auto_choice.main([f"one={runs[0]}", f"two={runs[1]}", "--out", str(out), "--levels", "0", "1",
+                             "--current", str(tmp_path / "rule.csv")]) == 0
+    beside = pd.read_csv(out / "lodo.csv").set_index("dataset")
+    assert beside.loc["one", "current_rule_mean"] == pytest.approx(0.25) and np.isnan(beside.loc["two", "current_rule_mean"])
+    assert "lower on 1, higher on 0" in (out / "README.md").read_text()
     # a rerun reuses the stored criteria (same digests) and publishes the same table
     assert auto_choice.main([f"one={runs[0]}", f"two={runs[1]}", "--out", str(out), "--levels", "0", "1"]) == 0
     assert pd.read_csv(out / "lodo.csv").equals(lodo)
+    marked = pd.read_csv(out / "criteria.csv").assign(area_distortion=123.0)  # reused rows keep their values
+    marked.to_csv(out / "criteria.csv", index=False)
+    assert auto_choice.main([f"one={runs[0]}", f"two={runs[1]}", "--out", str(out), "--levels", "0", "1"]) == 0
+    assert (pd.read_csv(out / "criteria.csv")["area_distortion"] == 123.0).all()
+    marked.assign(version=0).to_csv(out / "criteria.csv", index=False)  # another version: scored again
+    assert auto_choice.main([f"one={runs[0]}", f"two={runs[1]}", "--out", str(out), "--levels", "0", "1"]) == 0
+    assert (pd.read_csv(out / "criteria.csv")["area_distortion"] < 123.0).all()
 
 
 def test_bad_input_gives_one_line_errors(runs, tmp_path, capsys):

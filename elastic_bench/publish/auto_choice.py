@@ -122,8 +122,10 @@ def held_out_rows(table: pd.DataFrame, lodo: dict, criteria: list[str], current:
                "choices": " ".join(f"{c}:{n}" for c, n in pick["candidate"].value_counts().items()),
                "pairs_losing_to_better": "; ".join(loses), "pairs_over_10pct_of_oracle": "; ".join(misses)}
         if current is not None:
-            rule_rows = current[current["dataset"] == dataset].set_index("pair")
-            row["current_rule_mean"] = rule_rows["rule_value"].reindex(by.index).mean() if not rule_rows.empty else np.nan
+            # the current rule's published choice, scored by this table's errors of that candidate
+            picks = current[current["dataset"] == dataset].set_index("pair")["rule"].reindex(by.index)
+            row["current_rule_mean"] = (np.mean([by.loc[p, c] for p, c in picks.items()])
+                                        if picks.notna().all() and set(picks) <= set(by.columns) else np.nan)
             row["current_rule_ratio_to_better"] = row["current_rule_mean"] / better
         out.append(row)
     return pd.DataFrame(out)
@@ -132,8 +134,23 @@ def held_out_rows(table: pd.DataFrame, lodo: dict, criteria: list[str], current:
 def _verdict(row) -> str:
     better = "met" if row.within_5pct_of_better else "missed"
     oracle = "met" if row.within_10pct_of_oracle else "missed"
+    current = getattr(row, "current_rule_mean", np.nan)
+    current = "—" if pd.isna(current) else f"{current:.4f}"
     return (f"| {row.dataset} | {row.pairs} | {row.rule} | {row.chosen_mean:.4f} | {row.lb_mean:.4f} | {row.elastic_mean:.4f} | "
-            f"{row.oracle_mean:.4f} | {row.ratio_to_better:.3f} ({better}) | {row.ratio_to_oracle:.3f} ({oracle}) | {row.choices} |")
+            f"{row.oracle_mean:.4f} | {current} | {row.ratio_to_better:.3f} ({better}) | {row.ratio_to_oracle:.3f} ({oracle}) | {row.choices} |")
+
+
+def _against_current(held: pd.DataFrame) -> list[str]:
+    """A sentence on the choice against the current rule, on the datasets where both are known."""
+    if "current_rule_mean" not in held or held["current_rule_mean"].isna().all():
+        return []
+    both = held[held["current_rule_mean"].notna()]
+    lower = int((both["chosen_mean"] < both["current_rule_mean"] - 1e-12).sum())
+    higher = int((both["chosen_mean"] > both["current_rule_mean"] + 1e-12).sum())
+    return [f"Against the current rule (`hybrid_auto`: coverage + round trip among LB, elastic and hybrid, its published "
+            f"choices scored with the errors here) on the {len(both)} datasets where it ran: lower on {lower}, higher on "
+            f"{higher}, equal on {len(both) - lower - higher}; mean ratio to the better of LB and elastic "
+            f"{both['ratio_to_better'].mean():.3f} against {both['current_rule_ratio_to_better'].mean():.3f}.", ""]
 
 
 def write_readme(out: Path, held: pd.DataFrame, final: tuple, criteria: list[str], command: str, pairs: dict,
@@ -153,11 +170,12 @@ def write_readme(out: Path, held: pd.DataFrame, final: tuple, criteria: list[str
         "datasets to minimize the mean over datasets of (chosen mean / oracle mean), then applied unchanged to "
         "the held-out dataset, whose errors never enter its rule.", "",
         f"Command: `{command}`", "",
-        "| held-out dataset | pairs | rule (fitted on the others) | chosen | LB | elastic | oracle | chosen / better of LB, elastic (target <= 1.05) | chosen / oracle (target <= 1.10) | choices |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| held-out dataset | pairs | rule (fitted on the others) | chosen | LB | elastic | oracle | current rule | chosen / better of LB, elastic (target <= 1.05) | chosen / oracle (target <= 1.10) | choices |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
         *[_verdict(r) for r in held.itertuples()], "",
         f"Targets met on {int(held.within_5pct_of_better.sum())} of {len(held)} datasets (better of LB and elastic) and "
         f"{int(held.within_10pct_of_oracle.sum())} of {len(held)} (oracle).", "",
+        *_against_current(held),
         "## Pairs where the choice loses", "",
         *[f"- **{r.dataset}**: worse than {r.better_of_two} by more than 5%: {r.pairs_losing_to_better or 'none'}; "
           f"more than 10% above the oracle: {r.pairs_over_10pct_of_oracle or 'none'}" for r in held.itertuples()], "",
@@ -195,7 +213,8 @@ def main(argv=None) -> int:
     parser.add_argument("--exclude", action="append", default=["start"], help="methods that are not candidates (default: start)")
     parser.add_argument("--candidates", nargs="+", help="only these methods (default: every stored one)")
     parser.add_argument("--levels", type=float, nargs="+", default=[0.0, 1.0, 3.0], help="weight levels of the grid (default 0 1 3)")
-    parser.add_argument("--current", type=Path, help="rule_vs_oracle.csv of hybrid_all: the current rule's mean beside")
+    parser.add_argument("--current", type=Path, help="rule_vs_oracle.csv of hybrid_all: the current rule's choices (column "
+                        "rule), scored here, beside")
     args = parser.parse_args(argv)
     try:
         return run(args, " ".join(["python -m elastic_bench.publish.auto_choice", *(argv if argv is not None else sys.argv[1:])]))
