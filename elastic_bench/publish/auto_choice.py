@@ -154,7 +154,7 @@ def _against_current(held: pd.DataFrame) -> list[str]:
 
 
 def write_readme(out: Path, held: pd.DataFrame, final: tuple, criteria: list[str], command: str, pairs: dict,
-                 levels) -> None:
+                 levels, notes=()) -> None:
     rule, value = final
     lines = [
         "# The automatic per-pair choice, leave-one-dataset-out (issue 33, part 2)", "",
@@ -170,6 +170,7 @@ def write_readme(out: Path, held: pd.DataFrame, final: tuple, criteria: list[str
         "datasets to minimize the mean over datasets of (chosen mean / oracle mean), then applied unchanged to "
         "the held-out dataset, whose errors never enter its rule.", "",
         f"Command: `{command}`", "",
+        *[line for note in notes for line in (note, "")],
         "| held-out dataset | pairs | rule (fitted on the others) | chosen | LB | elastic | oracle | current rule | chosen / better of LB, elastic (target <= 1.05) | chosen / oracle (target <= 1.10) | choices |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
         *[_verdict(r) for r in held.itertuples()], "",
@@ -213,12 +214,13 @@ def main(argv=None) -> int:
     parser.add_argument("--exclude", action="append", default=["start"], help="methods that are not candidates (default: start)")
     parser.add_argument("--candidates", nargs="+", help="only these methods (default: every stored one)")
     parser.add_argument("--levels", type=float, nargs="+", default=[0.0, 1.0, 3.0], help="weight levels of the grid (default 0 1 3)")
+    parser.add_argument("--preface", type=Path, help="a Markdown file whose text the README gives after the command")
     parser.add_argument("--current", type=Path, help="rule_vs_oracle.csv of hybrid_all: the current rule's choices (column "
                         "rule), scored here, beside")
     args = parser.parse_args(argv)
     try:
         return run(args, " ".join(["python -m elastic_bench.publish.auto_choice", *(argv if argv is not None else sys.argv[1:])]))
-    except (AutoChoiceError, mc.ChoiceError, crit.CriterionError) as exc:
+    except (AutoChoiceError, mc.ChoiceError, crit.CriterionError, OSError) as exc:
         print(f"auto_choice: {exc}", file=sys.stderr)
         return 1
 
@@ -255,7 +257,8 @@ def run(args, command: str) -> int:
     write_atomically(args.out / "choices.csv", lambda fh: choices.to_csv(fh, index=False))
     final = mc.fit_rule(table, CRITERIA, grid, order)
     pairs = {d: sorted(g["pair"].unique()) for d, g in table.groupby("dataset", sort=False)}
-    write_readme(args.out, held, final, CRITERIA, command, pairs, args.levels)
+    notes = [args.preface.read_text().strip()] if args.preface else []
+    write_readme(args.out, held, final, CRITERIA, command, pairs, args.levels, notes)
     record = provenance(started, cpu_started, command, sorted(table["pair"].unique()))
     record["runs"] = {name: str(folder) for name, folder in runs.items()}
     record["final_rule"] = {"weights": dict(zip(CRITERIA, final[0].weights)), "normalization": final[0].normalization}
