@@ -77,3 +77,13 @@ def test_bases_benchmark_compares_the_solvers(capsys):
     table = capsys.readouterr().out
     rows = re.findall(r"\n +1k +\w+ +lanczos +1026 .*", table)
     assert len(rows) == len(available_backends())
+
+
+@pytest.mark.slow
+def test_bases_benchmark_compares_the_zoomout_maps(shared_data, capsys):
+    from elastic_bench.bench import bases
+
+    assert bases.main(["--sizes", "1k", "--k", "24", "--solvers", "arpack", "lanczos", "--no-bare", "--backends", "superlu",
+                       "--zoomout-pair", "tr_reg_080", "tr_reg_081", "--data-root", str(shared_data)]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if "zoomout tr_reg_080 -> tr_reg_081" in line]
+    assert len(lines) == 2 and "arpack: maps equal to arpack's on 100.00%" in lines[0]

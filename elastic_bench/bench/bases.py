@@ -25,6 +25,7 @@ import gc
 import os
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -111,11 +112,18 @@ def bench_mesh(mesh: Mesh, k: int, repeat: int, backend: str | None = None, bare
     """One row; ``backend`` factorizes every eigensolve (None: the default), ``bare=False`` skips the bare eigsh;
     ``reference`` (the row of another solver): this row's eigenvalues and functions are compared with it, and the
     bare eigsh, LB and cache hit are left out."""
+    with _factorization(backend):
+        return _bench_mesh(mesh, k, repeat, bare and reference is None, solver, reference)
+
+
+@contextmanager
+def _factorization(backend: str | None):
+    """``$ELASTIC_BENCH_FACTOR`` = ``backend`` (None: unchanged) for the block."""
     previous = os.environ.get(ENV_VAR)
     if backend:
         os.environ[ENV_VAR] = backend
     try:
-        return _bench_mesh(mesh, k, repeat, bare and reference is None, solver, reference)
+        yield
     finally:
         if previous is None:
             os.environ.pop(ENV_VAR, None)
@@ -207,21 +215,13 @@ def zoomout_pair(source: str, target: str, k: int, solvers, backend: str | None,
     meshes = [load_mesh(folder / f"{name}.off") for name in (source, target)]
     vts = [np.loadtxt(folder / "corres" / f"{name}.vts", dtype=np.int64) - 1 for name in (source, target)]
     gt = GroundTruth(*vts).validate(*meshes).vertex_map(meshes[0])
-    previous = os.environ.get(ENV_VAR)
-    if backend:
-        os.environ[ENV_VAR] = backend
-    try:
+    with _factorization(backend):
         lb = [LaplaceBeltramiBasis(k=k).compute(m) for m in meshes]
         start = Correspondence(DirectConversion(20)(Correspondence(gt), *lb).p2p)
         maps = {}
         for solver in solvers:
             bases = [ElasticBasis(k=k).compute(m, solver=solver) for m in meshes]
             maps[solver] = ZoomOut(20, k)(start, *bases).p2p
-    finally:
-        if previous is None:
-            os.environ.pop(ENV_VAR, None)
-        else:
-            os.environ[ENV_VAR] = previous
     first = maps[solvers[0]]
     for solver, p2p in maps.items():
         error = float(np.linalg.norm(meshes[1].vertices[p2p] - meshes[1].vertices[gt], axis=1).mean())
