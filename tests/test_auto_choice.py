@@ -61,6 +61,9 @@ def test_the_publication_chooses_the_good_map_on_each_held_out_dataset(runs, tmp
     assert lodo["oracle_mean"].tolist() == pytest.approx([0.01, 0.01])
     assert lodo["within_5pct_of_better"].all() and lodo["within_10pct_of_oracle"].all()
     assert set(lodo["candidates"]) == {"elastic hybrid lb"}  # start is not a candidate by default
+    assert auto_choice.main([f"one={runs[0]}", f"two={runs[1]}", "--out", str(tmp_path / "x"), "--levels", "0", "1",
+                             "--exclude", "one:hybrid"]) == 0
+    assert pd.read_csv(tmp_path / "x" / "lodo.csv")["candidates"].tolist() == ["elastic lb", "elastic hybrid lb"]
     choices = pd.read_csv(out / "choices.csv")
     assert (choices["chosen"] == "elastic").all() and len(choices) == 4
     criteria = pd.read_csv(out / "criteria.csv")

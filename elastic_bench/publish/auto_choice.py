@@ -211,7 +211,8 @@ def main(argv=None) -> int:
     parser.add_argument("runs", nargs="+", help="NAME=RUN_FOLDER (or a folder, named by its last part)")
     parser.add_argument("--out", type=Path, required=True, help="publication folder")
     parser.add_argument("--score", action="append", default=[], help="NAME=COLUMN: a dataset's own score (default mean_error)")
-    parser.add_argument("--exclude", action="append", default=["start"], help="methods that are not candidates (default: start)")
+    parser.add_argument("--exclude", action="append", default=["start"],
+                        help="METHOD or NAME:METHOD (one dataset only): not a candidate (default: start)")
     parser.add_argument("--candidates", nargs="+", help="only these methods (default: every stored one)")
     parser.add_argument("--levels", type=float, nargs="+", default=[0.0, 1.0, 3.0], help="weight levels of the grid (default 0 1 3)")
     parser.add_argument("--preface", type=Path, help="a Markdown file whose text the README gives after the command")
@@ -240,7 +241,8 @@ def run(args, command: str) -> int:
         known = pd.DataFrame()
     elif not known.empty:
         known = known[known["version"] == VERSION]
-    raw = pd.concat([folder_rows(name, folder, scores.get(name, "mean_error"), set(args.exclude), known, args.candidates)
+    excluded = lambda name: {e.split(":", 1)[-1] for e in args.exclude if ":" not in e or e.split(":", 1)[0] == name}
+    raw = pd.concat([folder_rows(name, folder, scores.get(name, "mean_error"), excluded(name), known, args.candidates)
                      for name, folder in runs.items()], ignore_index=True)
     write_atomically(cache_file, lambda fh: raw.to_csv(fh, index=False))
     table = mc.oriented(raw)
