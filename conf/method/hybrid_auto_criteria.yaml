@@ -3,7 +3,8 @@
 # truth): the candidates of hybrid_auto (LB only, elastic only, hybrid ZoomOut from the same LB start), each
 # scored by the smoothed-curvature residual, the landmark residual and the conformal distortion, ranked within
 # the pair, weighted 3 : 1 : 1; the lowest sum is kept. The weights are the rule fitted on all nine datasets of
-# results/beyond_zoomout/auto_choice (leave-one-dataset-out there); results.csv gets every candidate's criteria.
+# results/beyond_zoomout/auto_choice/three_candidates (its held-out verdicts per dataset there); results.csv gets
+# every candidate's criteria. hybrid_auto keeps its own rule.
 hybrid_auto_criteria:
   - {basis: lb, init: "${init}"}
   - basis: hybrid
