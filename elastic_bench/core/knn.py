@@ -62,9 +62,9 @@ re-evaluated in float64 exactly as the other back-ends do (smallest index on exa
 bit. A row with a single candidate is decided by the screen alone.
 
 With u = 2^-8 the bound is about 2% of ||q|| max||p||: far wider than the gap between a ZoomOut embedding's best
-and second best, so nearly every row has several candidates (on FAUST 5k ZoomOut embeddings about 10 to 100 of the
-5000 points for bfloat16, 2 to 30 for float16; more in low dimension and on random points, where the gaps are
-small), which are re-evaluated in float64: the screen decides few rows but prunes nearly all points.
+and second best, so nearly every row has several candidates (on FAUST 5k ZoomOut embeddings about 4 to 100 of the
+5000 points for bfloat16, 1 to 30 for float16, more at small k), which are re-evaluated in float64: the screen
+decides few rows but prunes nearly all points (results/knn_screen).
 """
 
 from __future__ import annotations
