@@ -50,3 +50,22 @@ def test_parts_sharing_a_pair_or_differing_in_methods_are_refused(runs, tmp_path
         combine(tmp_path / "y", [runs / "a", other])
     with pytest.raises(CombineError, match="not a publication part"):
         combine(tmp_path / "z", [runs / "a", tmp_path / "empty"])
+
+
+def test_a_total_is_null_when_a_part_did_not_record_it(runs, tmp_path):
+    import json
+
+    combine(tmp_path / "ab", [runs / "a", runs / "b"])
+    record = json.loads((tmp_path / "ab" / "provenance.json").read_text())
+    parts = [json.loads((runs / name / "provenance.json").read_text()) for name in ("a", "b")]
+    assert record["cpu_seconds"] == round(sum(p["cpu_seconds"] for p in parts), 1)
+    assert "reconstructed" not in record
+    lost = json.loads((runs / "b" / "provenance.json").read_text()) | {"cpu_seconds": None, "reconstructed": True}
+    (runs / "b" / "provenance.json").write_text(json.dumps(lost))
+    try:
+        combine(tmp_path / "ab2", [runs / "a", runs / "b"])
+    finally:
+        (runs / "b" / "provenance.json").write_text(json.dumps(parts[1]))
+    record = json.loads((tmp_path / "ab2" / "provenance.json").read_text())
+    assert record["cpu_seconds"] is None and record["wall_seconds"] is not None and record["reconstructed"]
+    assert "cpu_seconds not recorded by" in record["note"] and str(runs / "b") in record["note"]

@@ -80,6 +80,13 @@ def combined_curves(parts: dict[Path, tuple[pd.DataFrame, pd.DataFrame]]) -> pd.
     return total[["method", "curve", "threshold", "fraction", "geodesics"]]
 
 
+def total_seconds(records: dict[str, dict], key: str) -> float | None:
+    """The sum of the parts' ``key`` (e.g. ``cpu_seconds``), or None when any part did not record it: a sum over
+    the parts that did would pass for the whole."""
+    values = [record.get(key) for record in records.values()]
+    return None if not values or any(v is None for v in values) else round(sum(values), 1)
+
+
 def combine(out_dir: Path, part_dirs: list[Path], command: str | None = None) -> pd.DataFrame:
     """Write the combined publication into ``out_dir``; returns its results."""
     if not part_dirs:
@@ -95,17 +102,19 @@ def combine(out_dir: Path, part_dirs: list[Path], command: str | None = None) ->
     summary = summary_markdown(results, 0)
     write_atomically(out_dir / "summary.md", lambda fh: fh.write(summary.encode()))
     records = {str(p): read_provenance(p) for p in parts}
-    known = [r for r in records.values() if r]
+    totals = {key: total_seconds(records, key) for key in ("wall_seconds", "cpu_seconds", "compute_seconds")}
+    unrecorded = {key: [p for p, r in records.items() if r.get(key) is None] for key in totals}
     write_provenance(out_dir, {
         "command": command,
         "combined_from": records,
         "pairs": sorted(results["pair"].unique().tolist()),
-        "wall_seconds": round(sum(r.get("wall_seconds") or 0 for r in known), 1) if known else None,
-        "cpu_seconds": round(sum(r.get("cpu_seconds") or 0 for r in known), 1) if known else None,
-        "compute_seconds": round(sum(r.get("compute_seconds") or 0 for r in known), 1) if known else None,
-        "started": min((r["started"] for r in known if r.get("started")), default=None),
+        **totals,
+        "started": min((r["started"] for r in records.values() if r.get("started")), default=None),
         "git_commit": None,
-        "note": "wall, CPU and compute seconds are sums over the parts' own records (combined_from)",
+        **({"reconstructed": True} if any(r.get("reconstructed") for r in records.values()) else {}),
+        "note": "wall, CPU and compute seconds are sums over the parts' own records (combined_from); a total is null "
+                "when a part did not record it" + "".join(f"; {key} not recorded by {', '.join(parts_)}"
+                                                          for key, parts_ in unrecorded.items() if parts_),
     })
     return results
 
