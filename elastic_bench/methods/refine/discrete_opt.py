@@ -76,8 +76,13 @@ class DiscreteOptimization:
         """Functions of its bases the stage uses (checked against the bases before any work)."""
         return self.k_max
 
-    def search(self, a: np.ndarray, b: np.ndarray, psi1: Basis, psi2: Basis) -> tuple[np.ndarray, np.ndarray]:
-        """(T12, T21) for the pullbacks A of T12 and B of T21 at their size."""
+    def search(self, t12: np.ndarray, t21: np.ndarray | None, k: int, psi1: Basis, psi2: Basis):
+        """The next (T12, T21) from the current maps' pullbacks A and B at size k. Without the bijectivity term
+        T12 does not depend on T21, which is then neither fitted nor searched (None)."""
+        a = fm.orthonormal_fmap_from_vertex_map(t12, psi1, psi2, k)
+        if not self.bijectivity:
+            return nearest_neighbors(*two_term_embeddings(a, a, psi1, psi2, self.coupling, 0.0), backend=self.backend), None
+        b = fm.orthonormal_fmap_from_vertex_map(t21, psi2, psi1, k)
         t12 = nearest_neighbors(*two_term_embeddings(a, b, psi1, psi2, self.coupling, self.bijectivity), backend=self.backend)
         t21 = nearest_neighbors(*two_term_embeddings(b, a, psi2, psi1, self.coupling, self.bijectivity), backend=self.backend)
         return t12, t21
@@ -89,18 +94,15 @@ class DiscreteOptimization:
         check_bases(basis1, basis2, self.k_max, "DiscreteOptimization", ValueError)
         psi1, _ = fm.orthonormalize(basis1, self.k_max, self.max_condition)
         psi2, _ = fm.orthonormalize(basis2, self.k_max, self.max_condition)
-        t12 = start_vertex_map(start, basis1, basis2)
-        a = fm.orthonormal_fmap_from_vertex_map(t12, psi1, psi2, k)
-        t21 = nearest_neighbors(*fm.orthonormal_vertex_map_embeddings(a.T, psi2, psi1, regularized=True), backend=self.backend)
+        t12, t21 = start_vertex_map(start, basis1, basis2), None
+        if self.bijectivity:
+            a = fm.orthonormal_fmap_from_vertex_map(t12, psi1, psi2, k)
+            t21 = nearest_neighbors(*fm.orthonormal_vertex_map_embeddings(a.T, psi2, psi1, regularized=True), backend=self.backend)
         for next_k in [*size_schedule(k, self.k_max, self.step), None]:
             for _ in range(self.inner):
-                b = fm.orthonormal_fmap_from_vertex_map(t21, psi2, psi1, k)
-                t12, t21 = self.search(a, b, psi1, psi2)
-                a = fm.orthonormal_fmap_from_vertex_map(t12, psi1, psi2, k)
+                t12, t21 = self.search(t12, t21, k, psi1, psi2)
             yield k, t12, None
-            if next_k is not None:
-                k = next_k
-                a = fm.orthonormal_fmap_from_vertex_map(t12, psi1, psi2, k)
+            k = next_k
 
     def __call__(self, start: Correspondence, basis1: Basis, basis2: Basis) -> Correspondence:
         with single_threaded_blas():
